@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.18)
+project(torsomorph VERSION 0.1.0 LANGUAGES CXX)
+
+option(TORSOMORPH_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  # Eigen code at -O0 runs about 15x slower: default to an optimized build.
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(TorsomorphDependencies)
+include(TorsomorphTargets)
+
+add_subdirectory(core)
+add_subdirectory(fem)
+add_subdirectory(multibody)
+add_subdirectory(coupling)
+add_subdirectory(meshing)
+add_subdirectory(experiments)
+
+if(TORSOMORPH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,35 @@
+# Third-party dependencies, all from Debian packages (see scripts/setup).
+# Heavy ones (CGAL, VTK, TetGen) are linked PRIVATE by the one target that needs them.
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+
+# SuiteSparse 5.12 ships neither a CMake config nor a pkg-config file.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+if(NOT TARGET torsomorph_cholmod)
+  add_library(torsomorph_cholmod INTERFACE IMPORTED)
+  target_include_directories(torsomorph_cholmod INTERFACE "${CHOLMOD_INCLUDE_DIR}")
+  target_link_libraries(torsomorph_cholmod INTERFACE "${CHOLMOD_LIBRARY}")
+endif()
+
+# TetGen 1.5 (no config). TETLIBRARY selects the library interface and makes TetGen
+# report errors by throwing an int instead of calling exit().
+find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+find_library(TETGEN_LIBRARY tet REQUIRED)
+if(NOT TARGET torsomorph_tetgen)
+  add_library(torsomorph_tetgen INTERFACE IMPORTED)
+  target_include_directories(torsomorph_tetgen INTERFACE "${TETGEN_INCLUDE_DIR}")
+  target_link_libraries(torsomorph_tetgen INTERFACE "${TETGEN_LIBRARY}")
+  target_compile_definitions(torsomorph_tetgen INTERFACE TETLIBRARY)
+endif()
+
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL 5.5 REQUIRED)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry)
+
+if(TORSOMORPH_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()

@@ -1,0 +1,165 @@
+#include "coupling/assembler.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace torsomorph {
+
+double total_value(const EnergyList& energies, const Configuration& q) {
+  double e = 0.0;
+  for (const Energy* energy : energies) e += energy->value(q);
+  return e;
+}
+
+Eigen::VectorXd total_gradient(const EnergyList& energies, const Configuration& q) {
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(q.layout().size());
+  for (const Energy* energy : energies) energy->add_gradient(q, g);
+  return g;
+}
+
+class SparseAssembler::PatternSink final : public HessianSink {
+ public:
+  PatternSink(SparseAssembler& a, int n) : a_(a), n_(n) {}
+  void add(std::span<const int> dofs, const Eigen::Ref<const Eigen::MatrixXd>&) override {
+    for (int d : dofs) {
+      if (d < 0 || d >= n_) {
+        throw std::out_of_range("Hessian block names unknown DOF " + std::to_string(d) + " of " + std::to_string(n_));
+      }
+    }
+    a_.block_dofs_.insert(a_.block_dofs_.end(), dofs.begin(), dofs.end());
+    a_.block_offsets_.push_back(static_cast<int>(a_.block_dofs_.size()));
+  }
+
+ private:
+  SparseAssembler& a_;
+  int n_;
+};
+
+class SparseAssembler::ValueSink final : public HessianSink {
+ public:
+  explicit ValueSink(SparseAssembler& a) : a_(a) {}
+  void add(std::span<const int> dofs, const Eigen::Ref<const Eigen::MatrixXd>& block) override {
+    const size_t nb = a_.block_offsets_.size() - 1;
+    if (block_ >= nb) {
+      mismatch_ = true;
+      return;
+    }
+    const int begin = a_.block_offsets_[block_];
+    const int size = a_.block_offsets_[block_ + 1] - begin;
+    if (mismatch_ || size != static_cast<int>(dofs.size()) ||
+        std::memcmp(a_.block_dofs_.data() + begin, dofs.data(), dofs.size() * sizeof(int)) != 0) {
+      mismatch_ = true;
+      return;
+    }
+    const int* slot = a_.slots_.data() + a_.slot_offsets_[block_];
+    double* values = a_.values_.data();
+    for (int j = 0; j < size; ++j) {
+      for (int i = 0; i < size; ++i, ++slot) {
+        if (*slot >= 0) values[*slot] += block(i, j);
+      }
+    }
+    ++block_;
+  }
+  bool complete() const { return !mismatch_ && block_ + 1 == a_.block_offsets_.size(); }
+
+ private:
+  SparseAssembler& a_;
+  size_t block_ = 0;
+  bool mismatch_ = false;
+};
+
+void SparseAssembler::analyze(const EnergyList& energies, const Configuration& q) {
+  const int n = q.layout().size();
+  block_dofs_.clear();
+  block_offsets_.assign(1, 0);
+  PatternSink sink(*this, n);
+  for (const Energy* e : energies) e->add_hessian(q, PsdProjection::kNone, sink);
+
+  // Unique upper-triangle entries (col, row), plus the whole diagonal.
+  std::vector<std::int64_t> keys;
+  size_t total = 0;
+  for (size_t b = 0; b + 1 < block_offsets_.size(); ++b) {
+    const size_t s = static_cast<size_t>(block_offsets_[b + 1] - block_offsets_[b]);
+    total += s * (s + 1) / 2;
+  }
+  keys.reserve(total + static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) keys.push_back(static_cast<std::int64_t>(i) * n + i);
+  for (size_t b = 0; b + 1 < block_offsets_.size(); ++b) {
+    const int* d = block_dofs_.data() + block_offsets_[b];
+    const int s = block_offsets_[b + 1] - block_offsets_[b];
+    for (int j = 0; j < s; ++j) {
+      for (int i = 0; i < s; ++i) {
+        if (d[i] <= d[j]) keys.push_back(static_cast<std::int64_t>(d[j]) * n + d[i]);
+      }
+    }
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+
+  pattern_ = SymmetricPattern{};
+  pattern_.n = n;
+  pattern_.col_ptr.assign(static_cast<size_t>(n) + 1, 0);
+  pattern_.row_idx.resize(keys.size());
+  pattern_.diagonal.resize(static_cast<size_t>(n));
+  for (size_t k = 0; k < keys.size(); ++k) {
+    const int col = static_cast<int>(keys[k] / n);
+    const int row = static_cast<int>(keys[k] % n);
+    pattern_.row_idx[k] = row;
+    ++pattern_.col_ptr[static_cast<size_t>(col) + 1];
+    if (row == col) pattern_.diagonal[static_cast<size_t>(col)] = static_cast<int>(k);
+  }
+  for (int c = 0; c < n; ++c) pattern_.col_ptr[static_cast<size_t>(c) + 1] += pattern_.col_ptr[static_cast<size_t>(c)];
+
+  auto slot_of = [&](int row, int col) {
+    const auto first = pattern_.row_idx.begin() + pattern_.col_ptr[static_cast<size_t>(col)];
+    const auto last = pattern_.row_idx.begin() + pattern_.col_ptr[static_cast<size_t>(col) + 1];
+    return static_cast<int>(std::lower_bound(first, last, row) - pattern_.row_idx.begin());
+  };
+  slots_.clear();
+  slot_offsets_.assign(1, 0);
+  for (size_t b = 0; b + 1 < block_offsets_.size(); ++b) {
+    const int* d = block_dofs_.data() + block_offsets_[b];
+    const int s = block_offsets_[b + 1] - block_offsets_[b];
+    for (int j = 0; j < s; ++j) {
+      for (int i = 0; i < s; ++i) {
+        slots_.push_back(d[i] <= d[j] ? slot_of(d[i], d[j]) : -1);
+      }
+    }
+    slot_offsets_.push_back(static_cast<std::int64_t>(slots_.size()));
+  }
+  values_.assign(keys.size(), 0.0);
+}
+
+bool SparseAssembler::assemble(const EnergyList& energies, const Configuration& q, PsdProjection projection) {
+  bool rebuilt = false;
+  if (!analyzed() || pattern_.n != q.layout().size()) {
+    analyze(energies, q);
+    rebuilt = true;
+  }
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    std::fill(values_.begin(), values_.end(), 0.0);
+    ValueSink sink(*this);
+    for (const Energy* e : energies) e->add_hessian(q, projection, sink);
+    if (sink.complete()) return rebuilt;
+    analyze(energies, q);
+    rebuilt = true;
+  }
+  throw std::logic_error("SparseAssembler: the energies emit a different block sequence at every call");
+}
+
+Eigen::MatrixXd SparseAssembler::dense() const {
+  const int n = pattern_.n;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (int c = 0; c < n; ++c) {
+    for (int k = pattern_.col_ptr[static_cast<size_t>(c)]; k < pattern_.col_ptr[static_cast<size_t>(c) + 1]; ++k) {
+      const int r = pattern_.row_idx[static_cast<size_t>(k)];
+      H(r, c) = values_[static_cast<size_t>(k)];
+      H(c, r) = values_[static_cast<size_t>(k)];
+    }
+  }
+  return H;
+}
+
+}  // namespace torsomorph

@@ -1,0 +1,212 @@
+#include "coupling/newton_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "coupling/sparse_cholesky.h"
+
+namespace torsomorph {
+
+const char* to_string(HessianMode m) {
+  switch (m) {
+    case HessianMode::kProjected: return "projected";
+    case HessianMode::kExact: return "exact";
+    case HessianMode::kAdaptive: return "adaptive";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double auto_length_scale(const Configuration& q) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+  Eigen::Vector3d hi = -lo;
+  for (const Pose& X : q.bodies()) {
+    lo = lo.cwiseMin(X.t);
+    hi = hi.cwiseMax(X.t);
+  }
+  for (int n = 0; n < q.num_nodes(); ++n) {
+    lo = lo.cwiseMin(q.node(n));
+    hi = hi.cwiseMax(q.node(n));
+  }
+  const double d = q.num_bodies() + q.num_nodes() > 0 ? (hi - lo).norm() : 0.0;
+  return std::max(d, 1e-3);
+}
+
+struct StepSize {
+  double translation = 0.0;
+  double rotation = 0.0;
+};
+
+StepSize step_size(const DofLayout& layout, const Eigen::VectorXd& dx) {
+  StepSize s;
+  for (int b = 0; b < layout.num_bodies(); ++b) {
+    s.translation = std::max(s.translation, dx.segment<3>(layout.body_translation(b)).norm());
+    s.rotation = std::max(s.rotation, dx.segment<3>(layout.body_rotation(b)).norm());
+  }
+  for (int n = 0; n < layout.num_nodes(); ++n) {
+    s.translation = std::max(s.translation, dx.segment<3>(layout.node(n)).norm());
+  }
+  return s;
+}
+
+}  // namespace
+
+NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const NewtonOptions& opt) {
+  const auto t_start = Clock::now();
+  NewtonReport report;
+  report.unknowns = q.layout().size();
+  const double length = opt.length_scale > 0.0 ? opt.length_scale : auto_length_scale(q);
+  const double eps = std::numeric_limits<double>::epsilon();
+
+  SparseAssembler assembler;
+  SparseCholesky cholesky;
+  {
+    const auto t0 = Clock::now();
+    assembler.analyze(energies, q);
+    cholesky.analyze(assembler.pattern());
+    report.time_analysis = seconds_since(t0);
+  }
+  report.hessian_nonzeros = assembler.pattern().nnz();
+  report.ordering = cholesky.ordering();
+
+  bool use_exact = opt.hessian != HessianMode::kProjected;
+  double energy = 0.0;
+  Eigen::VectorXd g;
+  auto finish = [&](bool converged, std::string status) {
+    report.converged = converged;
+    report.status = std::move(status);
+    report.final_energy = energy;
+    report.final_gradient_norm = g.size() ? g.norm() : 0.0;
+    report.factor_nonzeros = cholesky.factor_nonzeros();
+    report.time_total = seconds_since(t_start);
+    return report;
+  };
+
+  for (int k = 0;; ++k) {
+    NewtonIteration it;
+    it.iteration = k;
+    auto t0 = Clock::now();
+    energy = total_value(energies, q);
+    g = total_gradient(energies, q);
+    it.time_assembly = seconds_since(t0);
+    if (k == 0) report.initial_energy = energy;
+    it.energy = energy;
+    it.gradient_norm = g.norm();
+    if (!std::isfinite(energy) || !g.allFinite()) return finish(false, "non-finite energy or gradient");
+    if (it.gradient_norm == 0.0) return finish(true, "converged");
+    if (k >= opt.max_iterations) return finish(false, "maximum iterations");
+
+    // Newton direction: the exact Hessian when wanted and positive definite, otherwise the
+    // projected one, shifted along the diagonal if even that cannot be factorized.
+    Eigen::VectorXd dx;
+    auto direction = [&](bool exact) {
+      auto t = Clock::now();
+      if (assembler.assemble(energies, q, exact ? PsdProjection::kNone : opt.projection)) {
+        cholesky.analyze(assembler.pattern());
+      }
+      it.time_assembly += seconds_since(t);
+      t = Clock::now();
+      bool ok = cholesky.factorize(assembler.values());
+      if (!ok && !exact) {
+        double mean_diag = 0.0;
+        for (int d : assembler.pattern().diagonal) mean_diag += std::abs(assembler.values()[static_cast<size_t>(d)]);
+        mean_diag = std::max(mean_diag / std::max(1, report.unknowns), 1e-300);
+        double shift = 1e-12 * mean_diag;
+        for (int r = 0; r < opt.max_regularization && !ok; ++r, shift *= 100.0) {
+          ok = cholesky.factorize(assembler.values(), shift);
+          if (ok) it.shift = shift;
+        }
+      }
+      it.time_factorization += seconds_since(t);
+      if (!ok) return false;
+      t = Clock::now();
+      dx = -cholesky.solve(g);
+      it.time_solve += seconds_since(t);
+      return g.dot(dx) < 0.0;
+    };
+    bool have_direction = false;
+    if (use_exact) {
+      have_direction = direction(true);
+      it.exact_hessian = have_direction;
+      if (!have_direction && opt.hessian == HessianMode::kAdaptive) use_exact = false;
+    }
+    if (!have_direction) have_direction = direction(false);
+    if (!have_direction) {
+      report.history.push_back(it);
+      return finish(false, "factorization failed");
+    }
+
+    it.decrement = -0.5 * g.dot(dx);
+    const StepSize full = step_size(q.layout(), dx);
+    const bool decrement_small = it.decrement <= opt.energy_tolerance * std::max(std::abs(energy), opt.energy_floor);
+    if (decrement_small && full.translation <= opt.step_tolerance * length && full.rotation <= opt.step_tolerance) {
+      report.history.push_back(it);
+      if (opt.on_iteration) opt.on_iteration(it);
+      return finish(true, "converged");
+    }
+
+    // Backtracking line search.
+    t0 = Clock::now();
+    double s = 1.0;
+    if (full.rotation > opt.max_rotation_step) s = opt.max_rotation_step / full.rotation;
+    for (const Energy* e : energies) s = std::min(s, e->max_step_size(q, dx));
+    const double slope = g.dot(dx);
+    const double roundoff = 64.0 * eps * std::abs(energy);
+    bool accepted = false;
+    Configuration trial;
+    for (int t = 0; t < opt.max_line_search; ++t, s *= opt.backtrack) {
+      ++it.line_search_trials;
+      trial = q.retracted(dx, s);
+      const double e_trial = total_value(energies, trial);
+      if (!std::isfinite(e_trial)) continue;
+      if (e_trial <= energy + opt.armijo * s * slope || (decrement_small && e_trial <= energy + roundoff)) {
+        accepted = true;
+        break;
+      }
+    }
+    it.time_line_search = seconds_since(t0);
+    if (!accepted) {
+      report.history.push_back(it);
+      if (opt.on_iteration) opt.on_iteration(it);
+      // A direction whose predicted decrease is below round-off of E cannot be followed.
+      if (it.decrement <= 1e3 * eps * std::abs(energy)) return finish(true, "converged (step at round-off)");
+      return finish(false, "line search failed");
+    }
+    it.step = s;
+    it.max_translation = s * full.translation;
+    it.max_rotation = s * full.rotation;
+    q = std::move(trial);
+    if (opt.hessian == HessianMode::kAdaptive && s == 1.0) use_exact = true;
+
+    report.iterations = k + 1;
+    report.time_assembly += it.time_assembly;
+    report.time_factorization += it.time_factorization;
+    report.time_solve += it.time_solve;
+    report.time_line_search += it.time_line_search;
+    report.history.push_back(it);
+    if (opt.on_iteration) opt.on_iteration(it);
+  }
+}
+
+std::string convergence_csv(const NewtonReport& report) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "iteration,energy_J,gradient_norm,decrement_J,step,max_translation_m,max_rotation_rad,"
+         "line_search_trials,shift,hessian,time_assembly_s,time_factorization_s,time_solve_s,time_line_search_s\n";
+  for (const NewtonIteration& it : report.history) {
+    out << it.iteration << ',' << it.energy << ',' << it.gradient_norm << ',' << it.decrement << ',' << it.step << ','
+        << it.max_translation << ',' << it.max_rotation << ',' << it.line_search_trials << ',' << it.shift << ','
+        << (it.exact_hessian ? "exact" : "projected") << ',' << it.time_assembly << ',' << it.time_factorization
+        << ',' << it.time_solve << ',' << it.time_line_search << '\n';
+  }
+  return out.str();
+}
+
+}  // namespace torsomorph

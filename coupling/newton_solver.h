@@ -1,0 +1,99 @@
+#pragma once
+/// @file
+/// Projected Newton with backtracking (Armijo) line search on one sparse Hessian.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "coupling/assembler.h"
+
+namespace torsomorph {
+
+/// Which Hessian each iteration factorizes.
+enum class HessianMode {
+  kProjected,  ///< every element block projected to PSD (always a descent direction)
+  kExact,      ///< the exact Hessian; falls back to the projected one when not positive definite
+  kAdaptive,   ///< exact while it is positive definite, projected after a failure until a full
+               ///< Newton step is accepted again: robust far from the solution and quadratic near it
+};
+
+const char* to_string(HessianMode m);
+
+struct NewtonOptions {
+  int max_iterations = 100;
+  /// Converged when the predicted decrease lambda^2/2 = -g.dx/2 is at most
+  /// energy_tolerance * max(|E|, energy_floor) (relative, affine invariant: unaffected by
+  /// huge weights) ...
+  double energy_tolerance = 1e-12;
+  /// Energy below which E counts as zero when judging the relative decrease [J]; lets
+  /// problems whose minimum is zero (every target reachable) converge.
+  double energy_floor = 1e-9;
+  /// ... and the Newton step is at most step_tolerance * length_scale in every translation
+  /// and node displacement, and step_tolerance rad in every rotation.
+  double step_tolerance = 1e-9;
+  /// Characteristic size of the model [m]; <= 0 takes the diagonal of the bounding box of
+  /// body origins and nodes.
+  double length_scale = 0.0;
+  HessianMode hessian = HessianMode::kAdaptive;
+  /// Projection used whenever the projected Hessian is needed.
+  PsdProjection projection = PsdProjection::kClamp;
+  double armijo = 1e-4;     ///< sufficient-decrease constant c in E(s) <= E + c s g.dx
+  double backtrack = 0.5;   ///< step reduction per rejected trial
+  int max_line_search = 50;
+  /// Safeguard for the rotation log maps: no body rotates more than this per iteration [rad].
+  double max_rotation_step = 0.5;
+  /// Regularization attempts when a factorization fails: shift = 1e-12 * 100^k * mean diagonal.
+  int max_regularization = 8;
+  /// Called after every iteration (progress display, convergence logging).
+  std::function<void(const struct NewtonIteration&)> on_iteration;
+};
+
+/// One Newton iteration, measured at its start (energy, gradient) and by its step.
+struct NewtonIteration {
+  int iteration = 0;
+  double energy = 0.0;          ///< E before the step [J]
+  double gradient_norm = 0.0;   ///< ||g|| before the step
+  double decrement = 0.0;       ///< lambda^2 / 2 = -g.dx / 2, predicted decrease [J]
+  double step = 0.0;            ///< accepted line-search step s in (0, 1]
+  double max_translation = 0.0; ///< largest translation or node move of the accepted step [m]
+  double max_rotation = 0.0;    ///< largest body rotation of the accepted step [rad]
+  int line_search_trials = 0;
+  double shift = 0.0;           ///< diagonal regularization added to the Hessian
+  bool exact_hessian = false;   ///< false: projected
+  double time_assembly = 0.0;   ///< energy, gradient and Hessian [s]
+  double time_factorization = 0.0;
+  double time_solve = 0.0;
+  double time_line_search = 0.0;
+};
+
+struct NewtonReport {
+  bool converged = false;
+  /// "converged", "converged (step at round-off)", "maximum iterations", "line search failed",
+  /// "factorization failed", "non-finite energy or gradient".
+  std::string status;
+  int iterations = 0;
+  int unknowns = 0;
+  std::int64_t hessian_nonzeros = 0;  ///< upper triangle
+  double factor_nonzeros = 0.0;
+  std::string ordering;
+  double initial_energy = 0.0;
+  double final_energy = 0.0;
+  double final_gradient_norm = 0.0;
+  double time_total = 0.0;
+  double time_analysis = 0.0;  ///< pattern and symbolic factorization, once
+  double time_assembly = 0.0;
+  double time_factorization = 0.0;
+  double time_solve = 0.0;
+  double time_line_search = 0.0;
+  std::vector<NewtonIteration> history;
+};
+
+/// Minimizes the sum of `energies` over the configuration, in place.
+/// Never throws for non-convergence: the report says what happened.
+NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const NewtonOptions& options = {});
+
+/// Writes the history as CSV (iteration, energy, gradient norm, decrement, step, ...).
+std::string convergence_csv(const NewtonReport& report);
+
+}  // namespace torsomorph

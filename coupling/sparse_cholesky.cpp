@@ -1,0 +1,106 @@
+#include "coupling/sparse_cholesky.h"
+
+#include <cstring>
+#include <stdexcept>
+
+#include <cholmod.h>
+
+#include "core/errors.h"
+
+namespace torsomorph {
+
+namespace {
+// CHOLMOD reports a matrix that is not positive definite as a warning through this
+// handler; the caller reads the status instead.
+void silent_handler(int, const char*, int, const char*) {}
+}  // namespace
+
+struct SparseCholesky::Impl {
+  cholmod_common common;
+  cholmod_sparse* A = nullptr;
+  cholmod_factor* L = nullptr;
+  bool factorized = false;
+
+  Impl() {
+    cholmod_start(&common);
+    common.supernodal = CHOLMOD_SUPERNODAL;
+    common.final_ll = 1;
+    common.error_handler = silent_handler;
+    common.print = 0;
+  }
+  ~Impl() {
+    if (L) cholmod_free_factor(&L, &common);
+    if (A) cholmod_free_sparse(&A, &common);
+    cholmod_finish(&common);
+  }
+};
+
+SparseCholesky::SparseCholesky() : impl_(std::make_unique<Impl>()) {}
+SparseCholesky::~SparseCholesky() = default;
+
+void SparseCholesky::analyze(const SymmetricPattern& p) {
+  Impl& m = *impl_;
+  if (m.L) cholmod_free_factor(&m.L, &m.common);
+  if (m.A) cholmod_free_sparse(&m.A, &m.common);
+  m.factorized = false;
+  const size_t n = static_cast<size_t>(p.n);
+  const size_t nnz = static_cast<size_t>(p.nnz());
+  m.A = cholmod_allocate_sparse(n, n, nnz, /*sorted=*/1, /*packed=*/1, /*stype=*/1, CHOLMOD_REAL, &m.common);
+  if (!m.A) throw NumericalError("CHOLMOD could not allocate the matrix");
+  std::memcpy(m.A->p, p.col_ptr.data(), (n + 1) * sizeof(int));
+  std::memcpy(m.A->i, p.row_idx.data(), nnz * sizeof(int));
+  std::memset(m.A->x, 0, nnz * sizeof(double));
+  m.L = cholmod_analyze(m.A, &m.common);
+  if (!m.L || m.common.status < CHOLMOD_OK) throw NumericalError("CHOLMOD symbolic analysis failed");
+}
+
+bool SparseCholesky::analyzed() const { return impl_->L != nullptr; }
+
+bool SparseCholesky::factorize(const std::vector<double>& values, double shift) {
+  Impl& m = *impl_;
+  if (!m.L) throw std::logic_error("SparseCholesky::factorize before analyze");
+  if (values.size() != m.A->nzmax) throw std::invalid_argument("SparseCholesky::factorize: wrong number of values");
+  std::memcpy(m.A->x, values.data(), values.size() * sizeof(double));
+  double beta[2] = {shift, 0.0};
+  const int ok = cholmod_factorize_p(m.A, beta, nullptr, 0, m.L, &m.common);
+  m.factorized = ok && m.common.status == CHOLMOD_OK && m.L->minor == m.L->n;
+  return m.factorized;
+}
+
+Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
+  Impl& m = *impl_;
+  if (!m.factorized) throw std::logic_error("SparseCholesky::solve without a successful factorization");
+  cholmod_dense B;
+  B.nrow = static_cast<size_t>(b.size());
+  B.ncol = 1;
+  B.nzmax = B.nrow;
+  B.d = B.nrow;
+  B.x = const_cast<double*>(b.data());
+  B.z = nullptr;
+  B.xtype = CHOLMOD_REAL;
+  B.dtype = CHOLMOD_DOUBLE;
+  cholmod_dense* X = cholmod_solve(CHOLMOD_A, m.L, &B, &m.common);
+  if (!X) throw NumericalError("CHOLMOD solve failed");
+  Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(X->x), b.size());
+  cholmod_free_dense(&X, &m.common);
+  return x;
+}
+
+double SparseCholesky::factor_nonzeros() const { return impl_->common.lnz; }
+double SparseCholesky::factor_flops() const { return impl_->common.fl; }
+
+std::string SparseCholesky::ordering() const {
+  if (!impl_->L) return "none";
+  switch (impl_->L->ordering) {
+    case CHOLMOD_NATURAL: return "natural";
+    case CHOLMOD_GIVEN: return "given";
+    case CHOLMOD_AMD: return "AMD";
+    case CHOLMOD_METIS: return "METIS";
+    case CHOLMOD_NESDIS: return "NESDIS";
+    case CHOLMOD_COLAMD: return "COLAMD";
+    case CHOLMOD_POSTORDERED: return "postordered";
+    default: return "other";
+  }
+}
+
+}  // namespace torsomorph

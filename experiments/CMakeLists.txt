@@ -1,0 +1,7 @@
+torsomorph_library(experiments
+  SOURCES bench.cpp demo.cpp output_dir.cpp random_system.cpp solver_json.cpp spine_chain.cpp svg.cpp
+  PUBLIC_DEPS torsomorph::coupling torsomorph::meshing nlohmann_json::nlohmann_json)
+
+add_executable(torsomorph main.cpp)
+target_link_libraries(torsomorph PRIVATE torsomorph::experiments CLI11::CLI11 torsomorph_warnings)
+set_target_properties(torsomorph PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")

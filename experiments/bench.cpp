@@ -1,0 +1,82 @@
+#include "experiments/bench.h"
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "coupling/newton_solver.h"
+#include "experiments/random_system.h"
+#include "experiments/spine_chain.h"
+
+namespace torsomorph {
+
+namespace {
+
+struct Totals {
+  int solves = 0, iterations = 0;
+  double total = 0, analysis = 0, assembly = 0, factorization = 0, solve = 0, line_search = 0;
+  NewtonReport last;
+  void add(const NewtonReport& r) {
+    ++solves;
+    iterations += r.iterations;
+    total += r.time_total;
+    analysis += r.time_analysis;
+    assembly += r.time_assembly;
+    factorization += r.time_factorization;
+    solve += r.time_solve;
+    line_search += r.time_line_search;
+    last = r;
+  }
+};
+
+void print(std::ostream& out, const std::string& title, const Totals& t) {
+  const double it = std::max(1, t.iterations);
+  char line[256];
+  out << title << "\n";
+  std::snprintf(line, sizeof line, "  unknowns %d, Hessian nonzeros (upper) %lld, factor nonzeros %.0f, ordering %s\n",
+                t.last.unknowns, static_cast<long long>(t.last.hessian_nonzeros), t.last.factor_nonzeros,
+                t.last.ordering.c_str());
+  out << line;
+  std::snprintf(line, sizeof line, "  %d solves, %.1f Newton iterations per solve, %s\n", t.solves,
+                static_cast<double>(t.iterations) / t.solves, t.last.status.c_str());
+  out << line;
+  std::snprintf(line, sizeof line, "  per solve: total %.3f ms, symbolic analysis %.3f ms\n",
+                1e3 * t.total / t.solves, 1e3 * t.analysis / t.solves);
+  out << line;
+  std::snprintf(line, sizeof line,
+                "  per iteration: %.3f ms = assembly %.3f + factorization %.3f + solve %.3f + line search %.3f ms\n",
+                1e3 * (t.assembly + t.factorization + t.solve + t.line_search) / it, 1e3 * t.assembly / it,
+                1e3 * t.factorization / it, 1e3 * t.solve / it, 1e3 * t.line_search / it);
+  out << line;
+  out.flush();
+}
+
+}  // namespace
+
+void run_bench(const BenchOptions& options, std::ostream& out) {
+  {
+    Totals t;
+    for (int r = 0; r < options.chain_repeats; ++r) {
+      SpineChain chain = make_spine_chain();
+      add_scoliosis_targets(chain, 1e12);
+      Configuration q = chain.rest;
+      t.add(newton_solve({&chain.joints, &chain.targets}, q));
+    }
+    print(out, "spine chain: 17 vertebrae, 16 Table 2 joints, 3 target springs (apex weight 1e12)", t);
+  }
+  {
+    Totals t;
+    const int n = options.random_bodies;
+    for (int r = 0; r < options.random_repeats; ++r) {
+      RandomSystem s = make_random_system(n, n / 2, 0.1, 7 + static_cast<unsigned>(r));
+      Configuration q = s.rest;
+      t.add(newton_solve({&s.joints, &s.targets}, q));
+    }
+    print(out,
+          "random multibody system: " + std::to_string(n) + " bodies, " + std::to_string(n - 1 + n / 2) +
+              " joints (tree + loops), target springs on 10 % of the bodies",
+          t);
+  }
+}
+
+}  // namespace torsomorph

@@ -1,0 +1,38 @@
+#pragma once
+/// @file
+/// A small SVG writer for 2D projections of the model (frontal, sagittal).
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace torsomorph {
+
+/// Collects shapes in model coordinates [mm] with y up, and writes an SVG whose view box
+/// fits them, y flipped so that superior is at the top of the picture.
+class SvgCanvas {
+ public:
+  void polyline(const std::vector<Eigen::Vector2d>& points, const std::string& stroke, double width_mm,
+                double opacity = 1.0);
+  void polygon(const std::vector<Eigen::Vector2d>& points, const std::string& fill, double opacity,
+               const std::string& stroke = "none", double width_mm = 0.0);
+  void circle(const Eigen::Vector2d& c, double r_mm, const std::string& fill, const std::string& stroke = "none",
+              double width_mm = 0.0);
+  void cross(const Eigen::Vector2d& c, double size_mm, const std::string& stroke, double width_mm);
+  void text(const Eigen::Vector2d& at, const std::string& s, double size_mm, const std::string& fill = "#222");
+  /// An image (file name or data URI) stretched over the model-space rectangle.
+  void image(const std::string& href, const Eigen::Vector2d& top_left, const Eigen::Vector2d& size);
+  /// Title written at the top left.
+  void title(const std::string& s) { title_ = s; }
+  /// The SVG document, `margin_mm` around the shapes, `pixels_per_mm` for its size.
+  std::string str(double margin_mm = 20.0, double pixels_per_mm = 2.0) const;
+
+ private:
+  void extend(const Eigen::Vector2d& p);
+  std::vector<std::string> items_;
+  std::string title_;
+  Eigen::Vector2d lo_ = Eigen::Vector2d::Constant(1e300), hi_ = Eigen::Vector2d::Constant(-1e300);
+};
+
+}  // namespace torsomorph

@@ -1,0 +1,3 @@
+torsomorph_library(meshing
+  SOURCES triangle_mesh.cpp
+  PUBLIC_DEPS torsomorph::core)

@@ -1,0 +1,50 @@
+#include "multibody/compliant_joint.h"
+
+#include <stdexcept>
+
+namespace torsomorph {
+
+Vector6d JointStiffness::stacked() const {
+  Vector6d k;
+  k << translation, rotation;
+  return k;
+}
+
+JointStiffness JointStiffness::thoracic() {
+  return {Eigen::Vector3d(262e3, 1720e3, 262e3), Eigen::Vector3d(154.0, 137.0, 154.0)};
+}
+
+JointStiffness JointStiffness::lumbar() {
+  return {Eigen::Vector3d(245e3, 1720e3, 245e3), Eigen::Vector3d(143.0, 498.0, 149.0)};
+}
+
+JointStiffness JointStiffness::scaled(double s) const { return {s * translation, s * rotation}; }
+
+int CompliantJoints::add(std::string name, const Frame& a, const Frame& b, const JointStiffness& k) {
+  if (a.body == kWorld && b.body == kWorld) {
+    throw std::invalid_argument("joint '" + name + "': both frames are on the world");
+  }
+  return add_element({std::move(name), a, b, k.stacked()});
+}
+
+int CompliantJoints::add_at_rest(std::string name, const Configuration& q, int body_a, int body_b,
+                                 const Pose& X_WJ, const JointStiffness& k) {
+  const Frame a = frame_at(body_a, body_pose(q, body_a), X_WJ);
+  const Frame b = frame_at(body_b, body_pose(q, body_b), X_WJ);
+  return add(std::move(name), a, b, k);
+}
+
+JointStiffness CompliantJoints::stiffness(int i) const {
+  const Vector6d& k = element(i).stiffness;
+  return {k.head<3>(), k.tail<3>()};
+}
+
+void CompliantJoints::set_stiffness(int i, const JointStiffness& k) {
+  const Vector6d s = k.stacked();
+  if (!s.allFinite() || s.minCoeff() < 0.0) {
+    throw std::invalid_argument("joint '" + element(i).name + "': stiffness must be finite and >= 0");
+  }
+  mutable_element(i).stiffness = s;
+}
+
+}  // namespace torsomorph

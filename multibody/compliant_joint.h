@@ -1,0 +1,47 @@
+#pragma once
+/// @file
+/// Compliant 6-DOF joints between two bones.
+
+#include <string>
+
+#include "multibody/spring6_energy.h"
+
+namespace torsomorph {
+
+/// Stiffness of a compliant joint along its local axes: x lateral (patient's left),
+/// y longitudinal (superior), z sagittal (anterior); rotation components act on the log
+/// map of the relative rotation, about the same axes: x flexion/extension, y axial
+/// rotation, z lateral bending.
+struct JointStiffness {
+  Eigen::Vector3d translation;  ///< [N/m]
+  Eigen::Vector3d rotation;     ///< [N m/rad]
+
+  Vector6d stacked() const;
+  /// Koutras et al. 2022, Table 2, thoracic segment: 262, 1720, 262 kN/m; 154, 137, 154 N m/rad.
+  static JointStiffness thoracic();
+  /// Koutras et al. 2022, Table 2, lumbar segment: 245, 1720, 245 kN/m; 143, 498, 149 N m/rad.
+  static JointStiffness lumbar();
+  /// Every component multiplied by s (stiffness sweeps).
+  JointStiffness scaled(double s) const;
+};
+
+/// A set of compliant joints. Joint i couples frame A on its first body with frame B on
+/// its second: E = 1/2 (d^T K_t d + theta^T K_r theta), d = R_WA^T (p_WB - p_WA),
+/// theta = log(R_WA^T R_WB), stiffness along A's axes. The energy is zero when the two
+/// frames coincide, so a template at rest is built with `add_at_rest`.
+class CompliantJoints final : public Spring6Energy {
+ public:
+  std::string name() const override { return "joints"; }
+
+  /// Adds a joint between explicit frames; returns its index.
+  int add(std::string name, const Frame& a, const Frame& b, const JointStiffness& k);
+  /// Adds a joint whose frames on `body_a` and `body_b` both coincide with the world pose
+  /// X_WJ in configuration q (the rest state): zero energy and force there.
+  int add_at_rest(std::string name, const Configuration& q, int body_a, int body_b, const Pose& X_WJ,
+                  const JointStiffness& k);
+
+  JointStiffness stiffness(int i) const;
+  void set_stiffness(int i, const JointStiffness& k);
+};
+
+}  // namespace torsomorph

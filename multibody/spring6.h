@@ -1,0 +1,36 @@
+#pragma once
+/// @file
+/// The 6D spring kernel shared by compliant joints and target springs.
+///
+/// Between frame A on body 1 and frame B on body 2 (either may be the world) the residual
+/// is r = (d, theta) with
+///   d     = R_WA^T (p_WB - p_WA)      relative translation in A [m]
+///   theta = log(R_WA^T R_WB)          relative rotation vector [rad] (same in A and B)
+/// and the energy is E = 1/2 (d^T diag(k_t) d + theta^T diag(k_r) theta).
+/// Derivatives are taken with respect to the body increments (u1, w1, u2, w2) of
+/// Configuration::retract: t_i <- t_i + u_i, R_i <- R_i exp([w_i]x).
+/// The Hessian is exact, including the terms from the second derivatives of the rotations
+/// and of the log map (so it may be indefinite away from rest).
+
+#include "core/types.h"
+
+namespace torsomorph {
+
+/// What to compute.
+enum class DerivativeOrder { kValue = 0, kGradient = 1, kHessian = 2 };
+
+struct Spring6Result {
+  double energy = 0.0;
+  Vector12d gradient = Vector12d::Zero();  ///< (u1, w1, u2, w2)
+  Matrix12d hessian = Matrix12d::Zero();
+};
+
+/// Residual r = (d, theta) of the frames X_WA, X_WB.
+Vector6d spring6_residual(const Pose& X_WA, const Pose& X_WB);
+
+/// Energy and derivatives of the spring between frame X_1A on body X_W1 and frame X_2B
+/// on body X_W2; stiffness = (k_t, k_r) in A's axes [N/m, N m/rad].
+Spring6Result spring6(const Pose& X_W1, const Pose& X_1A, const Pose& X_W2, const Pose& X_2B,
+                      const Vector6d& stiffness, DerivativeOrder order);
+
+}  // namespace torsomorph

@@ -1,0 +1,18 @@
+# One test executable per folder, files mirroring the sources: tests/<folder>/<name>_test.cpp.
+torsomorph_test(core_tests
+  SOURCES core/configuration_test.cpp core/finite_difference_test.cpp core/psd_test.cpp core/so3_test.cpp
+  DEPS torsomorph::core)
+torsomorph_test(multibody_tests
+  SOURCES multibody/spring6_test.cpp multibody/compliant_joint_test.cpp multibody/target_spring_test.cpp
+  DEPS torsomorph::multibody)
+torsomorph_test(coupling_tests
+  SOURCES coupling/assembler_test.cpp coupling/sparse_cholesky_test.cpp coupling/newton_solver_test.cpp
+  DEPS torsomorph::coupling torsomorph::experiments)
+torsomorph_test(fem_tests SOURCES fem/tet_geometry_test.cpp DEPS torsomorph::fem)
+torsomorph_test(meshing_tests SOURCES meshing/triangle_mesh_test.cpp DEPS torsomorph::meshing)
+torsomorph_test(experiments_tests
+  SOURCES experiments/cli_test.cpp experiments/output_dir_test.cpp experiments/spine_chain_test.cpp experiments/svg_test.cpp
+  DEPS torsomorph::experiments)
+target_compile_definitions(experiments_tests PRIVATE TORSOMORPH_EXE="$<TARGET_FILE:torsomorph>")
+add_dependencies(experiments_tests torsomorph)
+target_include_directories(core_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/..")

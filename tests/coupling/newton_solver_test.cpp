@@ -1,0 +1,147 @@
+#include "coupling/newton_solver.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/so3.h"
+#include "experiments/random_system.h"
+#include "experiments/spine_chain.h"
+
+namespace torsomorph {
+namespace {
+
+void expect_monotone(const NewtonReport& r) {
+  for (size_t k = 1; k < r.history.size(); ++k) {
+    EXPECT_LE(r.history[k].energy, r.history[k - 1].energy * (1.0 + 1e-13) + 1e-300) << "iteration " << k;
+  }
+  EXPECT_LE(r.final_energy, r.initial_energy);
+}
+
+// Order of convergence from the last three gradient norms above `floor`:
+// p = log(g_{k+1}/g_k) / log(g_k/g_{k-1}).
+double convergence_order(const NewtonReport& r, double floor) {
+  std::vector<double> g;
+  for (const NewtonIteration& it : r.history) {
+    if (it.gradient_norm > floor) g.push_back(it.gradient_norm);
+  }
+  if (g.size() < 3) return 0.0;
+  const size_t n = g.size();
+  return std::log(g[n - 1] / g[n - 2]) / std::log(g[n - 2] / g[n - 3]);
+}
+
+TEST(NewtonSolver, SpineChainPulledToThreeTargetsConvergesQuadraticallyWithMonotoneEnergy) {
+  SpineChain chain = make_spine_chain();
+  add_scoliosis_targets(chain, 1e5);
+  Configuration q = chain.rest;
+  NewtonOptions opt;
+  opt.energy_tolerance = 1e-15;
+  opt.step_tolerance = 1e-12;
+  const NewtonReport r = newton_solve({&chain.joints, &chain.targets}, q, opt);
+  ASSERT_TRUE(r.converged) << r.status;
+  EXPECT_EQ(r.unknowns, 17 * 6);
+  EXPECT_GE(r.iterations, 3);
+  EXPECT_LE(r.iterations, 15);
+  expect_monotone(r);
+  // The final gradient is the round-off floor of this problem; the iterates well above it show the rate.
+  const double order = convergence_order(r, 100.0 * r.final_gradient_norm);
+  EXPECT_GT(order, 1.7) << "last iterations should converge quadratically";
+  EXPECT_LT(r.final_gradient_norm, 1e-6 * r.history.front().gradient_norm);
+  // Equilibrium: the solution is a minimum, every body moved.
+  EXPECT_GT((q.body(chain.index("T8")).t - chain.rest.body(chain.index("T8")).t).norm(), 0.02);
+}
+
+TEST(NewtonSolver, ExactAndProjectedModesReachTheSameEquilibrium) {
+  SpineChain chain = make_spine_chain();
+  add_scoliosis_targets(chain, 1e5);
+  Configuration q_exact = chain.rest, q_proj = chain.rest;
+  NewtonOptions opt;
+  opt.hessian = HessianMode::kExact;
+  const NewtonReport re = newton_solve({&chain.joints, &chain.targets}, q_exact, opt);
+  opt.hessian = HessianMode::kProjected;
+  opt.max_iterations = 500;
+  const NewtonReport rp = newton_solve({&chain.joints, &chain.targets}, q_proj, opt);
+  ASSERT_TRUE(re.converged) << re.status;
+  ASSERT_TRUE(rp.converged) << rp.status;
+  expect_monotone(rp);
+  for (int b = 0; b < q_exact.num_bodies(); ++b) {
+    EXPECT_LT((q_exact.body(b).t - q_proj.body(b).t).norm(), 1e-7);
+    EXPECT_LT((q_exact.body(b).R - q_proj.body(b).R).norm(), 1e-6);
+  }
+  for (const NewtonIteration& it : rp.history) EXPECT_FALSE(it.exact_hessian);
+}
+
+TEST(NewtonSolver, NearConstraintWeightsOf1e12AreMetWithoutWreckingTheSolve) {
+  SpineChain chain = make_spine_chain();
+  const std::vector<int> ids = add_scoliosis_targets(chain, 1e12);
+  Configuration q = chain.rest;
+  const NewtonReport r = newton_solve({&chain.joints, &chain.targets}, q);
+  ASSERT_TRUE(r.converged) << r.status;
+  EXPECT_LE(r.iterations, 15);
+  expect_monotone(r);
+  const Vector6d apex = chain.targets.residual(q, ids[1]);
+  EXPECT_LT(apex.tail<3>().norm(), 1e-9) << "apex rotation is a near-constraint";
+  // The joints are in equilibrium: soft rotational DOFs are resolved, not frozen by the stiff ones.
+  const Eigen::VectorXd g = chain.joints.gradient(q) + chain.targets.gradient(q);
+  for (int b = 0; b < q.num_bodies(); ++b) {
+    if (b == chain.index("T8")) continue;
+    EXPECT_LT(g.segment<3>(6 * b + 3).norm(), 1e-6) << chain.names[static_cast<size_t>(b)];
+  }
+}
+
+TEST(NewtonSolver, ARestStateIsConvergedAtOnce) {
+  SpineChain chain = make_spine_chain();
+  Configuration q = chain.rest;
+  const NewtonReport r = newton_solve({&chain.joints}, q);
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.iterations, 0);
+}
+
+TEST(NewtonSolver, LargeRandomSystemConverges) {
+  RandomSystem s = make_random_system(400, 200, 0.1, 3);
+  Configuration q = s.rest;
+  const NewtonReport r = newton_solve({&s.joints, &s.targets}, q);
+  ASSERT_TRUE(r.converged) << r.status;
+  expect_monotone(r);
+  EXPECT_EQ(r.unknowns, 2400);
+  EXPECT_GT(r.factor_nonzeros, 0.0);
+  EXPECT_GT(r.time_factorization, 0.0);
+  EXPECT_EQ(r.history.size(), static_cast<size_t>(r.iterations) + 1);
+}
+
+TEST(NewtonSolver, SingularProblemFallsBackToRegularization) {
+  // Body 1 is joined to body 0 only rotationally: its translation is free, the Hessian singular.
+  Configuration q({Pose{}, Pose{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.1, 0, 0)}}, Eigen::Matrix3Xd(3, 0));
+  CompliantJoints joints;
+  joints.add_at_rest("rot-only", q, 0, 1, Pose{}, JointStiffness{Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(100.0)});
+  TargetSprings targets;
+  Pose T;
+  T.R = exp_so3(Eigen::Vector3d(0.0, 0.2, 0.0));
+  targets.add("t", Frame{0, Pose{}}, T, TargetWeights{Eigen::Vector3d::Constant(1e3), Eigen::Vector3d::Constant(1e3)});
+  NewtonOptions opt;
+  opt.hessian = HessianMode::kProjected;
+  const NewtonReport r = newton_solve({&joints, &targets}, q, opt);
+  ASSERT_TRUE(r.converged) << r.status;
+  bool shifted = false;
+  for (const NewtonIteration& it : r.history) shifted |= it.shift > 0.0;
+  EXPECT_TRUE(shifted);
+  EXPECT_LT(log_so3(q.body(1).R.transpose() * q.body(0).R).norm(), 1e-6);
+}
+
+TEST(NewtonSolver, ReportsNonConvergenceInsteadOfThrowing) {
+  SpineChain chain = make_spine_chain();
+  add_scoliosis_targets(chain, 1e5);
+  Configuration q = chain.rest;
+  NewtonOptions opt;
+  opt.max_iterations = 1;
+  const NewtonReport r = newton_solve({&chain.joints, &chain.targets}, q, opt);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.status, "maximum iterations");
+  const std::string csv = convergence_csv(r);
+  EXPECT_NE(csv.find("iteration,energy_J"), std::string::npos);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(r.history.size()) + 1);
+}
+
+}  // namespace
+}  // namespace torsomorph

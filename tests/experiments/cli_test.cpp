@@ -1,0 +1,80 @@
+// End-to-end tests of the torsomorph command.
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandResult {
+  int code;
+  std::string output;
+};
+
+CommandResult run(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / "torsomorph_cli_test.log";
+  const std::string cmd = std::string(TORSOMORPH_EXE) + " " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+TEST(Cli, DemoWritesAConvergedResult) {
+  const fs::path out = fs::temp_directory_path() / "torsomorph_cli_demo";
+  fs::remove_all(out);
+  const CommandResult r = run("demo --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"poses.csv", "convergence.csv", "report.json", "frontal.svg", "sagittal.svg"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  std::ifstream in(out / "report.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["solver"]["converged"].get<bool>());
+  EXPECT_LT(j["targets"][1]["rotation_error_deg"].get<double>(), 1e-6);
+  fs::remove_all(out);
+}
+
+TEST(Cli, BadArgumentsExitTwoAndWriteNothing) {
+  const fs::path out = fs::temp_directory_path() / "torsomorph_cli_bad";
+  fs::remove_all(out);
+  const CommandResult r = run("demo --stiffness-scale -1 --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("stiffness-scale"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, ASolveThatDoesNotConvergeExitsThreeAndSaysSoInTheFolderName) {
+  const fs::path out = fs::temp_directory_path() / "torsomorph_cli_nc";
+  const fs::path nc = out.string() + ".not-converged";
+  fs::remove_all(out);
+  fs::remove_all(nc);
+  const CommandResult r = run("demo --quiet --max-iterations 1 --out " + out.string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("did not converge"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(fs::exists(nc / "report.json"));
+  fs::remove_all(nc);
+}
+
+TEST(Cli, BenchPrintsPerPhaseTimings) {
+  const CommandResult r = run("bench --chain-repeats 2 --bodies 50 --random-repeats 1");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("per iteration:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("factorization"), std::string::npos);
+  EXPECT_NE(r.output.find("spine chain"), std::string::npos);
+}
+
+TEST(Cli, UnknownSubcommandIsAnError) {
+  EXPECT_EQ(run("frobnicate").code, 2);
+}
+
+}  // namespace

@@ -1,0 +1,102 @@
+#include "multibody/compliant_joint.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/energy_checks.h"
+#include "tests/test_util.h"
+
+namespace torsomorph {
+namespace {
+
+// Two bodies joined at rest, then moved apart by a seeded random motion.
+struct Pair {
+  Configuration rest, moved;
+  CompliantJoints joints;
+};
+
+Pair make_pair(std::uint64_t seed, double move_angle, const JointStiffness& k = JointStiffness::thoracic()) {
+  test::Random rnd(seed);
+  Pair p;
+  p.rest = Configuration({rnd.pose(), rnd.pose()}, Eigen::Matrix3Xd(3, 0));
+  const Pose J{rnd.rotation(), 0.5 * (p.rest.body(0).t + p.rest.body(1).t) + rnd.vector(0.02)};
+  p.joints.add_at_rest("j", p.rest, 0, 1, J, k);
+  p.moved = p.rest;
+  for (int b = 0; b < 2; ++b) {
+    p.moved.body(b).t += rnd.vector(0.03);
+    p.moved.body(b).R = p.moved.body(b).R * rnd.rotation(move_angle);
+  }
+  return p;
+}
+
+TEST(CompliantJoint, GradientAndHessianMatchFiniteDifferencesOnRandomPoses) {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    SCOPED_TRACE(seed);
+    const Pair p = make_pair(seed, 1.2);
+    test::expect_derivatives_match(p.joints, p.moved);
+  }
+}
+
+TEST(CompliantJoint, DerivativesHoldForAnisotropicStiffnessAndSmallMotions) {
+  const JointStiffness k{Eigen::Vector3d(1e3, 5e5, 2e4), Eigen::Vector3d(10.0, 500.0, 0.3)};
+  for (std::uint64_t seed = 11; seed <= 14; ++seed) {
+    SCOPED_TRACE(seed);
+    const Pair p = make_pair(seed, 1e-3, k);
+    test::expect_derivatives_match(p.joints, p.moved);
+  }
+}
+
+TEST(CompliantJoint, RestStateHasZeroEnergyAndGradient) {
+  const Pair p = make_pair(21, 1.0);
+  EXPECT_LT(p.joints.value(p.rest), 1e-18);
+  EXPECT_LT(p.joints.gradient(p.rest).norm(), 1e-9);
+  EXPECT_GT(p.joints.value(p.moved), 1.0);
+}
+
+TEST(CompliantJoint, EnergyIsInvariantUnderACommonRigidMotion) {
+  test::Random rnd(22);
+  for (std::uint64_t seed = 23; seed < 28; ++seed) {
+    const Pair p = make_pair(seed, 1.0);
+    const Pose M = rnd.pose(1.0, 3.0);
+    Configuration q = p.moved;
+    for (int b = 0; b < 2; ++b) q.body(b) = M * q.body(b);
+    const double e = p.joints.value(p.moved);
+    EXPECT_NEAR(p.joints.value(q), e, 1e-11 * e);
+    // Forces follow the motion: the gradient in body-local rotation increments is unchanged,
+    // translations rotate with M.
+    const Eigen::VectorXd g0 = p.joints.gradient(p.moved), g1 = p.joints.gradient(q);
+    for (int b = 0; b < 2; ++b) {
+      EXPECT_LT((g1.segment<3>(6 * b) - M.R * g0.segment<3>(6 * b)).norm(), 1e-9 * g0.norm());
+      EXPECT_LT((g1.segment<3>(6 * b + 3) - g0.segment<3>(6 * b + 3)).norm(), 1e-9 * g0.norm());
+    }
+  }
+}
+
+TEST(CompliantJoint, ProjectedHessianIsPositiveSemiDefiniteAndExactOneIsNot) {
+  bool saw_indefinite = false;
+  for (std::uint64_t seed = 31; seed < 39; ++seed) {
+    const Pair p = make_pair(seed, 1.5);
+    test::expect_projected_hessian_psd(p.joints, p.moved);
+    saw_indefinite |= min_eigenvalue(p.joints.hessian_dense(p.moved, PsdProjection::kNone)) < -1e-6;
+  }
+  EXPECT_TRUE(saw_indefinite) << "large motions should produce indefinite exact Hessians";
+}
+
+TEST(CompliantJoint, Table2DefaultsAreInSiUnits) {
+  const JointStiffness t = JointStiffness::thoracic(), l = JointStiffness::lumbar();
+  EXPECT_EQ(t.translation, Eigen::Vector3d(262e3, 1720e3, 262e3));
+  EXPECT_EQ(t.rotation, Eigen::Vector3d(154, 137, 154));
+  EXPECT_EQ(l.translation, Eigen::Vector3d(245e3, 1720e3, 245e3));
+  EXPECT_EQ(l.rotation, Eigen::Vector3d(143, 498, 149));
+}
+
+TEST(CompliantJoint, RejectsInvalidJoints) {
+  CompliantJoints j;
+  EXPECT_THROW(j.add("self", Frame{0, {}}, Frame{0, {}}, JointStiffness::thoracic()), std::invalid_argument);
+  EXPECT_THROW(j.add("world", Frame{kWorld, {}}, Frame{kWorld, {}}, JointStiffness::thoracic()),
+               std::invalid_argument);
+  EXPECT_THROW(j.add("neg", Frame{0, {}}, Frame{1, {}}, JointStiffness::thoracic().scaled(-1.0)),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace torsomorph
