@@ -6,6 +6,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -19,12 +21,14 @@ struct CommandResult {
 };
 
 CommandResult run(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / "torsomorph_cli_test.log";
+  // One log per process: CTest runs the tests of this file in parallel processes.
+  const fs::path log = fs::temp_directory_path() / ("torsomorph_cli_test_" + std::to_string(::getpid()) + ".log");
   const std::string cmd = std::string(TORSOMORPH_EXE) + " " + args + " > " + log.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
   std::ifstream in(log);
   std::stringstream s;
   s << in.rdbuf();
+  fs::remove(log);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
 }
 
