@@ -8,7 +8,9 @@ torsomorph_test(multibody_tests
 torsomorph_test(coupling_tests
   SOURCES coupling/assembler_test.cpp coupling/sparse_cholesky_test.cpp coupling/newton_solver_test.cpp
   DEPS torsomorph::coupling torsomorph::experiments)
-torsomorph_test(fem_tests SOURCES fem/tet_geometry_test.cpp DEPS torsomorph::fem)
+torsomorph_test(fem_tests
+  SOURCES fem/stable_neo_hookean_test.cpp fem/tet_elasticity_test.cpp fem/tet_geometry_test.cpp
+  DEPS torsomorph::fem)
 torsomorph_test(meshing_tests SOURCES meshing/triangle_mesh_test.cpp DEPS torsomorph::meshing)
 torsomorph_test(experiments_tests
   SOURCES experiments/cli_test.cpp experiments/output_dir_test.cpp experiments/spine_chain_test.cpp experiments/svg_test.cpp
