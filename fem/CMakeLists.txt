@@ -1,3 +1,3 @@
 torsomorph_library(fem
-  SOURCES material.cpp stable_neo_hookean.cpp tet_elasticity.cpp tet_geometry.cpp
+  SOURCES box_grid.cpp material.cpp stable_neo_hookean.cpp tet_elasticity.cpp tet_geometry.cpp
   PUBLIC_DEPS torsomorph::core)

@@ -6,10 +6,11 @@ torsomorph_test(multibody_tests
   SOURCES multibody/spring6_test.cpp multibody/compliant_joint_test.cpp multibody/target_spring_test.cpp
   DEPS torsomorph::multibody)
 torsomorph_test(coupling_tests
-  SOURCES coupling/assembler_test.cpp coupling/sparse_cholesky_test.cpp coupling/newton_solver_test.cpp
+  SOURCES coupling/assembler_test.cpp coupling/embedded_tissue_test.cpp coupling/newton_solver_test.cpp
+          coupling/sparse_cholesky_test.cpp
   DEPS torsomorph::coupling torsomorph::experiments)
 torsomorph_test(fem_tests
-  SOURCES fem/stable_neo_hookean_test.cpp fem/tet_elasticity_test.cpp fem/tet_geometry_test.cpp
+  SOURCES fem/box_grid_test.cpp fem/stable_neo_hookean_test.cpp fem/tet_elasticity_test.cpp fem/tet_geometry_test.cpp
   DEPS torsomorph::fem)
 torsomorph_test(meshing_tests SOURCES meshing/triangle_mesh_test.cpp DEPS torsomorph::meshing)
 torsomorph_test(experiments_tests

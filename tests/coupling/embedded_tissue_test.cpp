@@ -1,0 +1,129 @@
+#include "coupling/embedded_tissue.h"
+
+#include <gtest/gtest.h>
+
+#include "coupling/assembler.h"
+#include "fem/box_grid.h"
+#include "multibody/compliant_joint.h"
+#include "multibody/target_spring.h"
+#include "tests/energy_checks.h"
+#include "tests/test_util.h"
+
+namespace torsomorph {
+namespace {
+
+// A 4 cm block of soft tissue whose -x face is embedded in bone 0 and +x face in bone 1.
+struct Block {
+  std::vector<Pose> bones;
+  std::unique_ptr<EmbeddedTissue> tissue;
+  Configuration rest;
+};
+
+Block make_block(std::uint64_t seed, int cells = 3) {
+  test::Random rnd(seed);
+  TetMesh mesh = box_grid(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(0.04), Eigen::Vector3i::Constant(cells));
+  std::vector<int> binding(static_cast<size_t>(mesh.num_nodes()), kFreeNode);
+  for (int n = 0; n < mesh.num_nodes(); ++n) {
+    if (mesh.nodes(0, n) < 1e-9) binding[static_cast<size_t>(n)] = 0;
+    if (mesh.nodes(0, n) > 0.04 - 1e-9) binding[static_cast<size_t>(n)] = 1;
+  }
+  Block b;
+  b.bones = {Pose{rnd.rotation(), Eigen::Vector3d(-0.01, 0.02, 0.02)}, Pose{rnd.rotation(), Eigen::Vector3d(0.05, 0.02, 0.02)}};
+  b.tissue = std::make_unique<EmbeddedTissue>(TetElasticity(mesh, {Material::soft_tissue()}), binding, b.bones);
+  b.rest = Configuration(b.bones, b.tissue->free_rest_positions());
+  return b;
+}
+
+Configuration perturbed(const Configuration& rest, test::Random& rnd, double move) {
+  Configuration q = rest;
+  for (int b = 0; b < q.num_bodies(); ++b) {
+    q.body(b).t += rnd.vector(0.2 * move);
+    q.body(b).R = q.body(b).R * rnd.rotation(10.0 * move);
+  }
+  for (int n = 0; n < q.num_nodes(); ++n) q.node(n) += rnd.vector(0.05 * move);
+  return q;
+}
+
+TEST(EmbeddedTissue, BindsNodesAndTracksTheirBones) {
+  const Block b = make_block(91);
+  EXPECT_EQ(b.tissue->num_embedded_nodes(), 2 * 16);
+  EXPECT_EQ(b.tissue->num_free_nodes(), 64 - 32);
+  // At rest the positions are the mesh's.
+  EXPECT_LT((b.tissue->node_positions(b.rest) - b.tissue->elasticity().mesh().nodes).norm(), 1e-15);
+  test::Random rnd(92);
+  const Configuration q = perturbed(b.rest, rnd, 0.05);
+  const Eigen::Matrix3Xd x = b.tissue->node_positions(q);
+  for (int n = 0; n < x.cols(); ++n) {
+    const int bone = b.tissue->node_body(n);
+    if (bone == kFreeNode) continue;
+    const Eigen::Vector3d p_B = b.bones[static_cast<size_t>(bone)].inverse().apply(b.tissue->elasticity().mesh().nodes.col(n));
+    EXPECT_LT((x.col(n) - q.body(bone).apply(p_B)).norm(), 1e-15);
+  }
+}
+
+TEST(EmbeddedTissue, GradientAndHessianMatchFiniteDifferencesThroughThePoseUpdate) {
+  for (std::uint64_t seed = 93; seed < 96; ++seed) {
+    SCOPED_TRACE(seed);
+    const Block b = make_block(seed, 2);
+    test::Random rnd(seed);
+    const Configuration q = perturbed(b.rest, rnd, 0.05);
+    test::expect_derivatives_match(*b.tissue, q, {.gradient = 1e-6, .hessian = 1e-5, .fd_step = 1e-7});
+    test::expect_projected_hessian_psd(*b.tissue, q);
+  }
+}
+
+TEST(EmbeddedTissue, RestStateHasZeroEnergyAndGradient) {
+  const Block b = make_block(97);
+  EXPECT_LT(std::abs(b.tissue->value(b.rest)), 1e-14);
+  EXPECT_LT(b.tissue->gradient(b.rest).norm(), 1e-10);
+}
+
+TEST(EmbeddedTissue, EnergyIsInvariantUnderARigidMotionOfEverything) {
+  const Block b = make_block(98);
+  test::Random rnd(99);
+  const Configuration q = perturbed(b.rest, rnd, 0.05);
+  const Pose M = rnd.pose(0.5);
+  Configuration moved = q;
+  for (int i = 0; i < moved.num_bodies(); ++i) moved.body(i) = M * moved.body(i);
+  for (int n = 0; n < moved.num_nodes(); ++n) moved.node(n) = M.apply(q.node(n));
+  const double e = b.tissue->value(q);
+  ASSERT_GT(e, 0.0);
+  EXPECT_NEAR(b.tissue->value(moved), e, 1e-9 * e);
+}
+
+TEST(EmbeddedTissue, AssembledCoupledSystemMatchesFiniteDifferences) {
+  const Block b = make_block(100, 2);
+  CompliantJoints joints;
+  Pose J = b.bones[0];
+  J.t = 0.5 * (b.bones[0].t + b.bones[1].t);
+  joints.add_at_rest("j", b.rest, 0, 1, J, JointStiffness::thoracic().scaled(1e-3));
+  TargetSprings targets;
+  Pose T = b.bones[1];
+  T.t += Eigen::Vector3d(0.005, 0.0, -0.003);
+  targets.add("pull", Frame{1, Pose{}}, T, TargetWeights{Eigen::Vector3d::Constant(1e3), Eigen::Vector3d::Constant(10.0)});
+  const EnergyList energies = {&joints, b.tissue.get(), &targets};
+  test::Random rnd(101);
+  const Configuration q = perturbed(b.rest, rnd, 0.05);
+  SparseAssembler assembler;
+  assembler.assemble(energies, q, PsdProjection::kNone);
+  const Eigen::MatrixXd H = assembler.dense();
+  const Eigen::VectorXd g = total_gradient(energies, q);
+  ASSERT_GT(g.norm(), 0.0);
+  const Eigen::VectorXd g_fd = fd_gradient([&](const Configuration& c) { return total_value(energies, c); }, q, 1e-7);
+  EXPECT_LT(relative_difference(g, g_fd), 1e-6);
+  const Eigen::MatrixXd H_fd = fd_hessian_from_gradient([&](const Configuration& c) { return total_gradient(energies, c); }, q, 1e-7);
+  EXPECT_LT(relative_difference(H, H_fd), 1e-5);
+  assembler.assemble(energies, q, PsdProjection::kClamp);
+  EXPECT_GE(min_eigenvalue(assembler.dense()), -1e-8 * assembler.dense().norm());
+}
+
+TEST(EmbeddedTissue, RejectsBindingsToUnknownBones) {
+  TetMesh mesh = box_grid(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), Eigen::Vector3i::Ones());
+  std::vector<int> binding(8, kFreeNode);
+  binding[3] = 2;
+  EXPECT_THROW(EmbeddedTissue(TetElasticity(mesh, {Material::soft_tissue()}), binding, {Pose{}}), std::invalid_argument);
+  EXPECT_THROW(EmbeddedTissue(TetElasticity(mesh, {Material::soft_tissue()}), {kFreeNode}, {Pose{}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace torsomorph
