@@ -4,7 +4,7 @@
 
 #include <Eigen/Core>
 
-#include "fem/tet_mesh.h"
+#include "core/tet_mesh.h"
 
 namespace torsomorph {
 

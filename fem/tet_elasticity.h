@@ -9,7 +9,7 @@
 #include "fem/material.h"
 #include "fem/stable_neo_hookean.h"
 #include "fem/tet_geometry.h"
-#include "fem/tet_mesh.h"
+#include "core/tet_mesh.h"
 
 namespace torsomorph {
 

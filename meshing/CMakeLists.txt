@@ -1,3 +1,4 @@
 torsomorph_library(meshing
-  SOURCES triangle_mesh.cpp
-  PUBLIC_DEPS torsomorph::core)
+  SOURCES primitives.cpp surface_checks.cpp tetrahedralize.cpp triangle_mesh.cpp
+  PUBLIC_DEPS torsomorph::core
+  PRIVATE_DEPS torsomorph_tetgen CGAL::CGAL)

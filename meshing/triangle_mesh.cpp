@@ -1,32 +1,139 @@
 #include "meshing/triangle_mesh.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <cstdint>
 #include <map>
 #include <utility>
 
 namespace torsomorph {
 
+Eigen::AlignedBox3d TriangleMesh::bounds() const {
+  Eigen::AlignedBox3d box;
+  for (int i = 0; i < num_vertices(); ++i) box.extend(vertices.col(i));
+  return box;
+}
+
 double signed_volume(const TriangleMesh& m) {
   double v = 0.0;
-  for (int t = 0; t < m.num_triangles(); ++t) {
-    const Eigen::Vector3d a = m.vertices.col(m.triangles(0, t));
-    const Eigen::Vector3d b = m.vertices.col(m.triangles(1, t));
-    const Eigen::Vector3d c = m.vertices.col(m.triangles(2, t));
-    v += a.dot(b.cross(c));
-  }
+  for (int t = 0; t < m.num_triangles(); ++t) v += m.corner(t, 0).dot(m.corner(t, 1).cross(m.corner(t, 2)));
   return v / 6.0;
 }
 
 double surface_area(const TriangleMesh& m) {
   double area = 0.0;
   for (int t = 0; t < m.num_triangles(); ++t) {
-    const Eigen::Vector3d a = m.vertices.col(m.triangles(0, t));
-    const Eigen::Vector3d b = m.vertices.col(m.triangles(1, t));
-    const Eigen::Vector3d c = m.vertices.col(m.triangles(2, t));
-    area += 0.5 * (b - a).cross(c - a).norm();
+    area += 0.5 * (m.corner(t, 1) - m.corner(t, 0)).cross(m.corner(t, 2) - m.corner(t, 0)).norm();
   }
   return area;
+}
+
+double winding_number(const TriangleMesh& m, const Eigen::Vector3d& p) {
+  double omega = 0.0;
+  for (int t = 0; t < m.num_triangles(); ++t) {
+    const Eigen::Vector3d a = m.corner(t, 0) - p, b = m.corner(t, 1) - p, c = m.corner(t, 2) - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double num = a.dot(b.cross(c));
+    const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    omega += 2.0 * std::atan2(num, den);
+  }
+  return omega / (4.0 * 3.14159265358979323846);
+}
+
+Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                          const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + (d1 / (d1 - d3)) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + (d2 / (d2 - d6)) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+double distance_to_surface(const TriangleMesh& m, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int t = 0; t < m.num_triangles(); ++t) {
+    best = std::min(best, (closest_point_on_triangle(p, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2)) - p).norm());
+  }
+  return best;
+}
+
+namespace {
+
+// Distance along the ray o + s d (s > 0) to the nearest triangle other than `skip`, or a
+// negative value when the ray leaves without a hit (Moeller-Trumbore).
+double ray_hit(const TriangleMesh& m, const Eigen::Vector3d& o, const Eigen::Vector3d& d, int skip) {
+  double best = -1.0;
+  for (int t = 0; t < m.num_triangles(); ++t) {
+    if (t == skip) continue;
+    const Eigen::Vector3d a = m.corner(t, 0), e1 = m.corner(t, 1) - a, e2 = m.corner(t, 2) - a;
+    const Eigen::Vector3d pv = d.cross(e2);
+    const double det = e1.dot(pv);
+    if (std::abs(det) < 1e-300) continue;
+    const Eigen::Vector3d tv = o - a;
+    const double u = tv.dot(pv) / det;
+    if (u < 0.0 || u > 1.0) continue;
+    const Eigen::Vector3d qv = tv.cross(e1);
+    const double v = d.dot(qv) / det;
+    if (v < 0.0 || u + v > 1.0) continue;
+    const double s = e2.dot(qv) / det;
+    if (s > 0.0 && (best < 0.0 || s < best)) best = s;
+  }
+  return best;
+}
+
+}  // namespace
+
+Eigen::Vector3d interior_point(const TriangleMesh& m) {
+  // Try the largest triangles first; a ray from the centroid along the inward normal
+  // crosses the body, and the midpoint of that chord lies inside it.
+  std::vector<std::pair<double, int>> order;
+  for (int t = 0; t < m.num_triangles(); ++t) {
+    order.emplace_back(-(m.corner(t, 1) - m.corner(t, 0)).cross(m.corner(t, 2) - m.corner(t, 0)).norm(), t);
+  }
+  std::sort(order.begin(), order.end());
+  const int tries = std::min<int>(static_cast<int>(order.size()), 20);
+  for (int k = 0; k < tries; ++k) {
+    const int t = order[static_cast<size_t>(k)].second;
+    const Eigen::Vector3d n = (m.corner(t, 1) - m.corner(t, 0)).cross(m.corner(t, 2) - m.corner(t, 0));
+    if (n.norm() == 0.0) continue;
+    const Eigen::Vector3d centroid = (m.corner(t, 0) + m.corner(t, 1) + m.corner(t, 2)) / 3.0;
+    const Eigen::Vector3d inward = -n.normalized();
+    const double s = ray_hit(m, centroid, inward, t);
+    if (s <= 0.0) continue;
+    const Eigen::Vector3d p = centroid + 0.5 * s * inward;
+    if (winding_number(m, p) > 0.5) return p;
+  }
+  throw std::invalid_argument("no interior point found: the surface is open or oriented inside out");
+}
+
+TriangleMesh merged(const std::vector<const TriangleMesh*>& parts) {
+  int nv = 0, nt = 0;
+  for (const TriangleMesh* p : parts) nv += p->num_vertices(), nt += p->num_triangles();
+  TriangleMesh out;
+  out.vertices.resize(3, nv);
+  out.triangles.resize(3, nt);
+  int v = 0, t = 0;
+  for (const TriangleMesh* p : parts) {
+    out.vertices.middleCols(v, p->num_vertices()) = p->vertices;
+    out.triangles.middleCols(t, p->num_triangles()) = p->triangles.array() + v;
+    v += p->num_vertices();
+    t += p->num_triangles();
+  }
+  return out;
 }
 
 MeshCheck check_closed_manifold(const TriangleMesh& m) {

@@ -18,6 +18,10 @@ struct TriangleMesh {
 
   int num_vertices() const { return static_cast<int>(vertices.cols()); }
   int num_triangles() const { return static_cast<int>(triangles.cols()); }
+  /// Corner k (0..2) of triangle t.
+  Eigen::Vector3d corner(int t, int k) const { return vertices.col(triangles(k, t)); }
+  /// Axis-aligned bounding box.
+  Eigen::AlignedBox3d bounds() const;
 };
 
 /// Enclosed volume by the divergence theorem; positive for outward-oriented closed meshes.
@@ -37,5 +41,23 @@ struct MeshCheck {
   bool ok() const { return problem.empty(); }
 };
 MeshCheck check_closed_manifold(const TriangleMesh& mesh);
+
+/// Generalized winding number of a closed surface around p: 1 inside an outward-oriented
+/// closed mesh, 0 outside (van Oosterom and Strackee's solid angles).
+double winding_number(const TriangleMesh& mesh, const Eigen::Vector3d& p);
+
+/// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection 5.1.5).
+Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                          const Eigen::Vector3d& c);
+/// Distance from p to the surface (brute force over the triangles).
+double distance_to_surface(const TriangleMesh& mesh, const Eigen::Vector3d& p);
+
+/// A point strictly inside a closed, outward-oriented surface, half way through the body
+/// along the inward normal of a large triangle (works for thin bones). Throws
+/// std::invalid_argument when no such point is found (open or inside-out surface).
+Eigen::Vector3d interior_point(const TriangleMesh& mesh);
+
+/// Concatenation of surfaces (vertex indices shifted).
+TriangleMesh merged(const std::vector<const TriangleMesh*>& parts);
 
 }  // namespace torsomorph

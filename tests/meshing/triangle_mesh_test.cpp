@@ -1,5 +1,8 @@
 #include "meshing/triangle_mesh.h"
 
+#include "core/so3.h"
+#include "meshing/primitives.h"
+
 #include <gtest/gtest.h>
 
 namespace torsomorph {
@@ -42,6 +45,39 @@ TEST(TriangleMesh, DetectsOpenFlippedAndBadMeshes) {
   bad.triangles(0, 3) = 99;
   EXPECT_NE(check_closed_manifold(bad).problem.find("names vertex 99"), std::string::npos);
   EXPECT_FALSE(check_closed_manifold(TriangleMesh{}).ok());
+}
+
+}  // namespace
+}  // namespace torsomorph
+
+namespace torsomorph {
+namespace {
+
+TEST(TriangleMesh, WindingNumberAndInteriorPointOfPrimitives) {
+  const TriangleMesh s = icosphere(Eigen::Vector3d(1, 2, 3), 0.5, 2);
+  EXPECT_TRUE(check_closed_manifold(s).ok());
+  EXPECT_NEAR(signed_volume(s), 4.0 / 3.0 * 3.14159265 * 0.125, 0.03);
+  EXPECT_NEAR(winding_number(s, Eigen::Vector3d(1, 2, 3)), 1.0, 1e-9);
+  EXPECT_NEAR(winding_number(s, Eigen::Vector3d(2, 2, 3)), 0.0, 1e-9);
+  const Eigen::Vector3d p = interior_point(s);
+  EXPECT_LT((p - Eigen::Vector3d(1, 2, 3)).norm(), 0.5);
+  // A thin slab: the interior point is in its middle.
+  const TriangleMesh slab = box_surface(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1, 0.01), 3);
+  EXPECT_TRUE(check_closed_manifold(slab).ok());
+  EXPECT_NEAR(signed_volume(slab), 0.01, 1e-12);
+  EXPECT_NEAR(winding_number(slab, interior_point(slab)), 1.0, 1e-9);
+  const TriangleMesh e = ellipsoid(Pose{exp_so3(Eigen::Vector3d(0.3, 0.2, 0.1)), Eigen::Vector3d(1, 0, 0)},
+                                   Eigen::Vector3d(0.3, 0.1, 0.05), 3);
+  EXPECT_GT(signed_volume(e), 0.0);
+  TriangleMesh inside_out = s;
+  inside_out.triangles.row(1).swap(inside_out.triangles.row(2));
+  EXPECT_THROW(interior_point(inside_out), std::invalid_argument);
+  EXPECT_NEAR(distance_to_surface(slab, Eigen::Vector3d(0.5, 0.5, 1.0)), 0.99, 1e-12);
+  EXPECT_NEAR(distance_to_surface(slab, Eigen::Vector3d(2.0, 0.5, 0.005)), 1.0, 1e-12);
+  EXPECT_NEAR(distance_to_surface(slab, Eigen::Vector3d(2.0, 2.0, 0.005)), std::sqrt(2.0), 1e-12);
+  const TriangleMesh both = merged({&s, &slab});
+  EXPECT_EQ(both.num_vertices(), s.num_vertices() + slab.num_vertices());
+  EXPECT_NEAR(signed_volume(both), signed_volume(s) + signed_volume(slab), 1e-12);
 }
 
 }  // namespace
