@@ -13,7 +13,7 @@ torsomorph_test(fem_tests
   SOURCES fem/box_grid_test.cpp fem/stable_neo_hookean_test.cpp fem/tet_elasticity_test.cpp fem/tet_geometry_test.cpp
   DEPS torsomorph::fem)
 torsomorph_test(meshing_tests
-  SOURCES meshing/tetrahedralize_test.cpp meshing/triangle_mesh_test.cpp
+  SOURCES meshing/tetrahedralize_test.cpp meshing/triangle_mesh_test.cpp meshing/vtk_io_test.cpp
   DEPS torsomorph::meshing)
 torsomorph_test(experiments_tests
   SOURCES experiments/cli_test.cpp experiments/output_dir_test.cpp experiments/spine_chain_test.cpp experiments/svg_test.cpp

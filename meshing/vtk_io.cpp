@@ -1,0 +1,310 @@
+// The only translation unit of meshing/ that includes VTK.
+
+#include "meshing/vtk_io.h"
+
+#include <fstream>
+#include <stdexcept>
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkCleanPolyData.h>
+#include <vtkDoubleArray.h>
+#include <vtkIdList.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkOBJReader.h>
+#include <vtkObject.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkSTLReader.h>
+#include <vtkSmartPointer.h>
+#include <vtkTriangleFilter.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLPolyDataReader.h>
+#include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLUnstructuredGridReader.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+
+namespace torsomorph {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void quiet_vtk() {
+  static const bool once = [] {
+    vtkObject::GlobalWarningDisplayOff();
+    return true;
+  }();
+  (void)once;
+}
+
+const DataField* find(const std::vector<DataField>& fields, const std::string& name) {
+  for (const DataField& f : fields) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+vtkSmartPointer<vtkDataArray> to_vtk(const DataField& f, int expected_count, const std::string& where) {
+  if (f.count() != expected_count) {
+    throw std::invalid_argument(where + ": field '" + f.name + "' has " + std::to_string(f.count()) + " values, expected " +
+                                std::to_string(expected_count));
+  }
+  vtkSmartPointer<vtkDataArray> a;
+  if (f.integer) a = vtkSmartPointer<vtkIntArray>::New();
+  else a = vtkSmartPointer<vtkDoubleArray>::New();
+  a->SetName(f.name.c_str());
+  a->SetNumberOfComponents(f.components());
+  a->SetNumberOfTuples(f.count());
+  for (int i = 0; i < f.count(); ++i) {
+    for (int c = 0; c < f.components(); ++c) a->SetComponent(i, c, f.values(c, i));
+  }
+  return a;
+}
+
+std::vector<DataField> from_vtk(vtkFieldData* data) {
+  std::vector<DataField> out;
+  if (!data) return out;
+  for (int k = 0; k < data->GetNumberOfArrays(); ++k) {
+    vtkDataArray* a = data->GetArray(k);
+    if (!a) continue;
+    DataField f;
+    f.name = a->GetName() ? a->GetName() : "";
+    f.integer = a->GetDataType() != VTK_FLOAT && a->GetDataType() != VTK_DOUBLE;
+    f.values.resize(a->GetNumberOfComponents(), a->GetNumberOfTuples());
+    for (vtkIdType i = 0; i < a->GetNumberOfTuples(); ++i) {
+      for (int c = 0; c < a->GetNumberOfComponents(); ++c) f.values(c, i) = a->GetComponent(i, c);
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+vtkSmartPointer<vtkPoints> to_points(const Eigen::Matrix3Xd& p) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(p.cols());
+  for (Eigen::Index i = 0; i < p.cols(); ++i) points->SetPoint(i, p(0, i), p(1, i), p(2, i));
+  return points;
+}
+
+Eigen::Matrix3Xd from_points(vtkPoints* points) {
+  Eigen::Matrix3Xd p(3, points ? points->GetNumberOfPoints() : 0);
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    double x[3];
+    points->GetPoint(i, x);
+    p.col(i) = Eigen::Vector3d(x[0], x[1], x[2]);
+  }
+  return p;
+}
+
+void require_readable(const fs::path& file) {
+  if (!fs::exists(file)) throw std::invalid_argument(file.string() + ": no such file");
+  if (!fs::is_regular_file(file)) throw std::invalid_argument(file.string() + ": not a regular file");
+}
+
+std::string extension(const fs::path& file) {
+  std::string ext = file.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+}  // namespace
+
+DataField DataField::scalar(std::string name, const Eigen::VectorXd& v, bool integer) {
+  return {std::move(name), v.transpose(), integer};
+}
+
+DataField DataField::vectors(std::string name, const Eigen::Matrix3Xd& v) { return {std::move(name), v, false}; }
+
+int PolyData::num_cells() const {
+  return (vertex_cells ? static_cast<int>(points.cols()) : 0) + static_cast<int>(lines.cols()) +
+         static_cast<int>(triangles.cols());
+}
+const DataField* PolyData::point_field(const std::string& name) const { return find(point_data, name); }
+const DataField* PolyData::cell_field(const std::string& name) const { return find(cell_data, name); }
+const DataField* TetGrid::point_field(const std::string& name) const { return find(point_data, name); }
+const DataField* TetGrid::cell_field(const std::string& name) const { return find(cell_data, name); }
+
+TriangleMesh read_surface(const fs::path& file) {
+  quiet_vtk();
+  require_readable(file);
+  const std::string ext = extension(file);
+  vtkSmartPointer<vtkAlgorithm> reader;
+  if (ext == ".stl") {
+    auto r = vtkSmartPointer<vtkSTLReader>::New();
+    r->SetFileName(file.c_str());
+    reader = r;
+  } else if (ext == ".obj") {
+    auto r = vtkSmartPointer<vtkOBJReader>::New();
+    r->SetFileName(file.c_str());
+    reader = r;
+  } else if (ext == ".vtp") {
+    auto r = vtkSmartPointer<vtkXMLPolyDataReader>::New();
+    r->SetFileName(file.c_str());
+    reader = r;
+  } else {
+    throw std::invalid_argument(file.string() + ": unknown surface format '" + ext + "' (use .stl, .obj or .vtp)");
+  }
+  vtkNew<vtkTriangleFilter> triangulate;
+  triangulate->SetInputConnection(reader->GetOutputPort());
+  triangulate->PassLinesOff();
+  triangulate->PassVertsOff();
+  vtkNew<vtkCleanPolyData> clean;
+  clean->SetInputConnection(triangulate->GetOutputPort());
+  clean->PointMergingOn();
+  clean->SetTolerance(0.0);
+  clean->Update();
+  vtkPolyData* poly = clean->GetOutput();
+  if (!poly || poly->GetNumberOfPolys() == 0) {
+    throw std::invalid_argument(file.string() + ": no triangles could be read (damaged or empty file)");
+  }
+  TriangleMesh m;
+  m.vertices = from_points(poly->GetPoints());
+  m.triangles.resize(3, poly->GetNumberOfPolys());
+  vtkCellArray* polys = poly->GetPolys();
+  vtkNew<vtkIdList> ids;
+  polys->InitTraversal();
+  for (int t = 0; polys->GetNextCell(ids); ++t) {
+    for (int c = 0; c < 3; ++c) m.triangles(c, t) = static_cast<int>(ids->GetId(c));
+  }
+  return m;
+}
+
+void write_vtp(const fs::path& file, const PolyData& d) {
+  quiet_vtk();
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(to_points(d.points));
+  if (d.vertex_cells) {
+    vtkNew<vtkCellArray> verts;
+    for (Eigen::Index i = 0; i < d.points.cols(); ++i) {
+      const vtkIdType id = i;
+      verts->InsertNextCell(1, &id);
+    }
+    poly->SetVerts(verts);
+  }
+  if (d.lines.cols()) {
+    vtkNew<vtkCellArray> lines;
+    for (Eigen::Index i = 0; i < d.lines.cols(); ++i) {
+      const vtkIdType ids[2] = {d.lines(0, i), d.lines(1, i)};
+      lines->InsertNextCell(2, ids);
+    }
+    poly->SetLines(lines);
+  }
+  if (d.triangles.cols()) {
+    vtkNew<vtkCellArray> polys;
+    for (Eigen::Index i = 0; i < d.triangles.cols(); ++i) {
+      const vtkIdType ids[3] = {d.triangles(0, i), d.triangles(1, i), d.triangles(2, i)};
+      polys->InsertNextCell(3, ids);
+    }
+    poly->SetPolys(polys);
+  }
+  const std::string where = file.string();
+  for (const DataField& f : d.point_data) poly->GetPointData()->AddArray(to_vtk(f, static_cast<int>(d.points.cols()), where));
+  for (const DataField& f : d.cell_data) poly->GetCellData()->AddArray(to_vtk(f, d.num_cells(), where));
+  vtkNew<vtkXMLPolyDataWriter> writer;
+  writer->SetFileName(file.c_str());
+  writer->SetInputData(poly);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  if (writer->Write() != 1) throw std::runtime_error(where + ": could not be written");
+}
+
+PolyData read_vtp(const fs::path& file) {
+  quiet_vtk();
+  require_readable(file);
+  vtkNew<vtkXMLPolyDataReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  vtkPolyData* poly = reader->GetOutput();
+  if (!poly || poly->GetNumberOfPoints() == 0) throw std::invalid_argument(file.string() + ": not a readable VTP file");
+  PolyData d;
+  d.points = from_points(poly->GetPoints());
+  d.vertex_cells = poly->GetNumberOfVerts() > 0;
+  vtkNew<vtkIdList> ids;
+  d.lines.resize(2, poly->GetNumberOfLines());
+  vtkCellArray* lines = poly->GetLines();
+  lines->InitTraversal();
+  for (int i = 0; lines->GetNextCell(ids); ++i) d.lines.col(i) = Eigen::Vector2i(int(ids->GetId(0)), int(ids->GetId(1)));
+  d.triangles.resize(3, poly->GetNumberOfPolys());
+  vtkCellArray* polys = poly->GetPolys();
+  polys->InitTraversal();
+  for (int i = 0; polys->GetNextCell(ids); ++i) {
+    if (ids->GetNumberOfIds() != 3) throw std::invalid_argument(file.string() + ": polygon " + std::to_string(i) + " is not a triangle");
+    d.triangles.col(i) = Eigen::Vector3i(int(ids->GetId(0)), int(ids->GetId(1)), int(ids->GetId(2)));
+  }
+  d.point_data = from_vtk(poly->GetPointData());
+  d.cell_data = from_vtk(poly->GetCellData());
+  return d;
+}
+
+void write_surface_vtp(const fs::path& file, const TriangleMesh& mesh, const std::vector<DataField>& point_data,
+                       const std::vector<DataField>& cell_data) {
+  PolyData d;
+  d.points = mesh.vertices;
+  d.triangles = mesh.triangles;
+  d.point_data = point_data;
+  d.cell_data = cell_data;
+  write_vtp(file, d);
+}
+
+void write_vtu(const fs::path& file, const TetGrid& g) {
+  quiet_vtk();
+  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  grid->SetPoints(to_points(g.points));
+  grid->Allocate(g.tets.cols());
+  for (Eigen::Index t = 0; t < g.tets.cols(); ++t) {
+    const vtkIdType ids[4] = {g.tets(0, t), g.tets(1, t), g.tets(2, t), g.tets(3, t)};
+    grid->InsertNextCell(VTK_TETRA, 4, ids);
+  }
+  const std::string where = file.string();
+  for (const DataField& f : g.point_data) grid->GetPointData()->AddArray(to_vtk(f, static_cast<int>(g.points.cols()), where));
+  for (const DataField& f : g.cell_data) grid->GetCellData()->AddArray(to_vtk(f, static_cast<int>(g.tets.cols()), where));
+  vtkNew<vtkXMLUnstructuredGridWriter> writer;
+  writer->SetFileName(file.c_str());
+  writer->SetInputData(grid);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  if (writer->Write() != 1) throw std::runtime_error(where + ": could not be written");
+}
+
+TetGrid read_vtu(const fs::path& file) {
+  quiet_vtk();
+  require_readable(file);
+  vtkNew<vtkXMLUnstructuredGridReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  vtkUnstructuredGrid* grid = reader->GetOutput();
+  if (!grid || grid->GetNumberOfPoints() == 0) throw std::invalid_argument(file.string() + ": not a readable VTU file");
+  TetGrid g;
+  g.points = from_points(grid->GetPoints());
+  g.tets.resize(4, grid->GetNumberOfCells());
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < grid->GetNumberOfCells(); ++c) {
+    if (grid->GetCellType(c) != VTK_TETRA) {
+      throw std::invalid_argument(file.string() + ": cell " + std::to_string(c) + " is not a tetrahedron");
+    }
+    grid->GetCellPoints(c, ids);
+    for (int k = 0; k < 4; ++k) g.tets(k, c) = static_cast<int>(ids->GetId(k));
+  }
+  g.point_data = from_vtk(grid->GetPointData());
+  g.cell_data = from_vtk(grid->GetCellData());
+  return g;
+}
+
+void write_pvd(const fs::path& file, const std::vector<PvdEntry>& entries) {
+  std::ofstream out(file);
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+         "  <Collection>\n";
+  for (const PvdEntry& e : entries) {
+    out << "    <DataSet timestep=\"" << e.timestep << "\" group=\"\" part=\"" << e.part << "\" file=\"" << e.file << "\"";
+    if (!e.name.empty()) out << " name=\"" << e.name << "\"";
+    out << "/>\n";
+  }
+  out << "  </Collection>\n</VTKFile>\n";
+  if (!out) throw std::runtime_error(file.string() + ": could not be written");
+}
+
+}  // namespace torsomorph

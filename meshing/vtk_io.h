@@ -1,0 +1,82 @@
+#pragma once
+/// @file
+/// Reading and writing meshes in VTK's formats (VTK behind this interface): STL, OBJ and
+/// VTP surfaces in; VTP poly data, VTU tetrahedral meshes and PVD collections out.
+/// Coordinates are written as given: torsomorph's outputs use millimetres.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/tet_mesh.h"
+#include "meshing/triangle_mesh.h"
+
+namespace torsomorph {
+
+/// A named data array: `values` is components x count (count = points or cells).
+/// Integer fields are written as Int32, the others as Float64.
+struct DataField {
+  std::string name;
+  Eigen::MatrixXd values;
+  bool integer = false;
+
+  int components() const { return static_cast<int>(values.rows()); }
+  int count() const { return static_cast<int>(values.cols()); }
+  static DataField scalar(std::string name, const Eigen::VectorXd& v, bool integer = false);
+  static DataField vectors(std::string name, const Eigen::Matrix3Xd& v);
+};
+
+/// Points with optional vertex, line and triangle cells (cells ordered vertices, lines,
+/// triangles, as VTK orders them in a vtkPolyData).
+struct PolyData {
+  Eigen::Matrix3Xd points;
+  bool vertex_cells = false;           ///< one vertex cell per point
+  Eigen::Matrix2Xi lines;              ///< point index pairs
+  Eigen::Matrix3Xi triangles;
+  std::vector<DataField> point_data;
+  std::vector<DataField> cell_data;
+
+  int num_cells() const;
+  const DataField* point_field(const std::string& name) const;
+  const DataField* cell_field(const std::string& name) const;
+};
+
+/// A tetrahedral mesh with data, as written to and read from a VTU file.
+struct TetGrid {
+  Eigen::Matrix3Xd points;
+  Eigen::Matrix4Xi tets;
+  std::vector<DataField> point_data;
+  std::vector<DataField> cell_data;
+
+  const DataField* point_field(const std::string& name) const;
+  const DataField* cell_field(const std::string& name) const;
+};
+
+/// Reads a closed or open triangle surface from .stl, .obj or .vtp (chosen by extension);
+/// polygons are triangulated and duplicate points merged. Throws std::invalid_argument
+/// naming the file for a missing, unreadable or empty file or an unknown extension.
+TriangleMesh read_surface(const std::filesystem::path& file);
+
+void write_vtp(const std::filesystem::path& file, const PolyData& data);
+PolyData read_vtp(const std::filesystem::path& file);
+/// The surface as a VTP with optional data.
+void write_surface_vtp(const std::filesystem::path& file, const TriangleMesh& mesh,
+                       const std::vector<DataField>& point_data = {}, const std::vector<DataField>& cell_data = {});
+
+void write_vtu(const std::filesystem::path& file, const TetGrid& grid);
+TetGrid read_vtu(const std::filesystem::path& file);
+
+/// One data set of a ParaView collection: a file (relative to the .pvd), its time step
+/// and part index (parts of one time step are shown together), and a name.
+struct PvdEntry {
+  std::string file;
+  double timestep = 0.0;
+  int part = 0;
+  std::string name;
+};
+/// Writes a ParaView Data (.pvd) collection; plain XML, no VTK needed.
+void write_pvd(const std::filesystem::path& file, const std::vector<PvdEntry>& entries);
+
+}  // namespace torsomorph

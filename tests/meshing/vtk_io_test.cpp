@@ -1,0 +1,123 @@
+#include "meshing/vtk_io.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "meshing/primitives.h"
+
+namespace torsomorph {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp(const std::string& name) { return fs::temp_directory_path() / ("torsomorph_vtk_io_" + name); }
+
+TEST(VtkIo, SurfaceRoundTripsThroughVtpWithData) {
+  const TriangleMesh m = icosphere(Eigen::Vector3d(1, 2, 3), 10.0, 1);
+  Eigen::VectorXd ids = Eigen::VectorXd::LinSpaced(m.num_triangles(), 0, m.num_triangles() - 1);
+  const fs::path f = temp("sphere.vtp");
+  write_surface_vtp(f, m, {DataField::vectors("normal", m.vertices)}, {DataField::scalar("face", ids, true)});
+  const TriangleMesh back = read_surface(f);
+  EXPECT_EQ(back.num_vertices(), m.num_vertices());
+  EXPECT_EQ(back.num_triangles(), m.num_triangles());
+  EXPECT_NEAR(signed_volume(back), signed_volume(m), 1e-9);
+  const PolyData d = read_vtp(f);
+  ASSERT_NE(d.point_field("normal"), nullptr);
+  ASSERT_NE(d.cell_field("face"), nullptr);
+  EXPECT_TRUE(d.cell_field("face")->integer);
+  EXPECT_EQ(d.point_field("normal")->components(), 3);
+  EXPECT_LT((d.point_field("normal")->values - m.vertices).norm(), 1e-12);
+  EXPECT_EQ(d.cell_field("face")->values(0, 7), 7.0);
+  fs::remove(f);
+}
+
+TEST(VtkIo, ReadsAsciiStlAndObjMergingDuplicatePoints) {
+  const TriangleMesh cube = box_surface(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(2.0));
+  const fs::path stl = temp("cube.stl"), obj = temp("cube.obj");
+  {
+    std::ofstream s(stl);
+    s << "solid cube\n";
+    for (int t = 0; t < cube.num_triangles(); ++t) {
+      s << " facet normal 0 0 0\n  outer loop\n";
+      for (int k = 0; k < 3; ++k) s << "   vertex " << cube.corner(t, k).transpose() << "\n";
+      s << "  endloop\n endfacet\n";
+    }
+    s << "endsolid cube\n";
+    std::ofstream o(obj);
+    for (int i = 0; i < cube.num_vertices(); ++i) o << "v " << cube.vertices.col(i).transpose() << "\n";
+    // Two triangles of the first face as one quad, the rest as triangles.
+    for (int t = 0; t < cube.num_triangles(); ++t) {
+      o << "f " << cube.triangles(0, t) + 1 << " " << cube.triangles(1, t) + 1 << " " << cube.triangles(2, t) + 1 << "\n";
+    }
+  }
+  for (const fs::path& f : {stl, obj}) {
+    const TriangleMesh m = read_surface(f);
+    EXPECT_EQ(m.num_vertices(), 8) << f;
+    EXPECT_EQ(m.num_triangles(), 12) << f;
+    EXPECT_TRUE(check_closed_manifold(m).ok()) << f;
+    EXPECT_NEAR(signed_volume(m), 8.0, 1e-12) << f;
+    fs::remove(f);
+  }
+}
+
+TEST(VtkIo, TetrahedralGridRoundTripsWithPointAndCellData) {
+  TetGrid g;
+  g.points.resize(3, 5);
+  g.points << 0, 1, 0, 0, 1, 0, 0, 1, 0, 1, 0, 0, 0, 1, 1;
+  g.tets.resize(4, 2);
+  g.tets.col(0) = Eigen::Vector4i(0, 1, 2, 3);
+  g.tets.col(1) = Eigen::Vector4i(1, 2, 3, 4);
+  g.point_data.push_back(DataField::vectors("displacement", Eigen::Matrix3Xd::Random(3, 5)));
+  g.cell_data.push_back(DataField::scalar("region", Eigen::Vector2d(0, 1), true));
+  g.cell_data.push_back(DataField::scalar("J", Eigen::Vector2d(0.9, 1.1)));
+  const fs::path f = temp("grid.vtu");
+  write_vtu(f, g);
+  const TetGrid back = read_vtu(f);
+  EXPECT_EQ(back.points.cols(), 5);
+  EXPECT_EQ(back.tets, g.tets);
+  ASSERT_NE(back.point_field("displacement"), nullptr);
+  EXPECT_LT((back.point_field("displacement")->values - g.point_data[0].values).norm(), 1e-15);
+  ASSERT_NE(back.cell_field("region"), nullptr);
+  EXPECT_TRUE(back.cell_field("region")->integer);
+  ASSERT_NE(back.cell_field("J"), nullptr);
+  EXPECT_DOUBLE_EQ(back.cell_field("J")->values(0, 1), 1.1);
+  fs::remove(f);
+}
+
+TEST(VtkIo, RefusesWrongSizesMissingFilesAndUnknownFormats) {
+  TetGrid g;
+  g.points = Eigen::Matrix3Xd::Zero(3, 4);
+  g.tets = Eigen::Vector4i(0, 1, 2, 3);
+  g.cell_data.push_back(DataField::scalar("bad", Eigen::Vector3d(1, 2, 3)));
+  EXPECT_THROW(write_vtu(temp("bad.vtu"), g), std::invalid_argument);
+  try {
+    read_surface(temp("missing.stl"));
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.stl: no such file"), std::string::npos);
+  }
+  const fs::path ply = temp("x.ply");
+  std::ofstream(ply) << "ply\n";
+  EXPECT_THROW(read_surface(ply), std::invalid_argument);
+  fs::remove(ply);
+  const fs::path junk = temp("junk.stl");
+  std::ofstream(junk) << "this is not an stl file";
+  EXPECT_THROW(read_surface(junk), std::invalid_argument);
+  fs::remove(junk);
+}
+
+TEST(VtkIo, PvdListsTheDataSets) {
+  const fs::path f = temp("model.pvd");
+  write_pvd(f, {{"bones.vtp", 0.0, 0, "bones"}, {"tissue.vtu", 0.0, 1, "tissue"}});
+  std::ifstream in(f);
+  std::stringstream s;
+  s << in.rdbuf();
+  EXPECT_NE(s.str().find("type=\"Collection\""), std::string::npos);
+  EXPECT_NE(s.str().find("part=\"1\" file=\"tissue.vtu\" name=\"tissue\""), std::string::npos);
+  fs::remove(f);
+}
+
+}  // namespace
+}  // namespace torsomorph
