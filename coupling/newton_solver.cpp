@@ -85,6 +85,12 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
     report.final_energy = energy;
     report.final_gradient_norm = g.size() ? g.norm() : 0.0;
     report.factor_nonzeros = cholesky.factor_nonzeros();
+    for (const NewtonIteration& h : report.history) {
+      report.time_assembly += h.time_assembly;
+      report.time_factorization += h.time_factorization;
+      report.time_solve += h.time_solve;
+      report.time_line_search += h.time_line_search;
+    }
     report.time_total = seconds_since(t_start);
     return report;
   };
@@ -99,9 +105,14 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
     if (k == 0) report.initial_energy = energy;
     it.energy = energy;
     it.gradient_norm = g.norm();
-    if (!std::isfinite(energy) || !g.allFinite()) return finish(false, "non-finite energy or gradient");
-    if (it.gradient_norm == 0.0) return finish(true, "converged");
-    if (k >= opt.max_iterations) return finish(false, "maximum iterations");
+    if (!std::isfinite(energy) || !g.allFinite()) {
+      report.history.push_back(it);
+      return finish(false, "non-finite energy or gradient");
+    }
+    if (it.gradient_norm == 0.0 || k >= opt.max_iterations) {
+      report.history.push_back(it);
+      return it.gradient_norm == 0.0 ? finish(true, "converged") : finish(false, "maximum iterations");
+    }
 
     // Newton direction: the exact Hessian when wanted and positive definite, otherwise the
     // projected one, shifted along the diagonal if even that cannot be factorized.
@@ -186,10 +197,6 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
     if (opt.hessian == HessianMode::kAdaptive && s == 1.0) use_exact = true;
 
     report.iterations = k + 1;
-    report.time_assembly += it.time_assembly;
-    report.time_factorization += it.time_factorization;
-    report.time_solve += it.time_solve;
-    report.time_line_search += it.time_line_search;
     report.history.push_back(it);
     if (opt.on_iteration) opt.on_iteration(it);
   }

@@ -82,10 +82,12 @@ struct NewtonReport {
   double final_gradient_norm = 0.0;
   double time_total = 0.0;
   double time_analysis = 0.0;  ///< pattern and symbolic factorization, once
+  /// Sums over every iteration of the history, the last (converged or failed) one included.
   double time_assembly = 0.0;
   double time_factorization = 0.0;
   double time_solve = 0.0;
   double time_line_search = 0.0;
+  /// One record per evaluated iterate: iterations + 1 entries (the last one has no step).
   std::vector<NewtonIteration> history;
 };
 

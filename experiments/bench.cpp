@@ -6,6 +6,7 @@
 
 #include "coupling/newton_solver.h"
 #include "experiments/random_system.h"
+#include "experiments/soft_block.h"
 #include "experiments/spine_chain.h"
 
 namespace torsomorph {
@@ -30,21 +31,22 @@ struct Totals {
 };
 
 void print(std::ostream& out, const std::string& title, const Totals& t) {
-  const double it = std::max(1, t.iterations);
+  // Every iterate is assembled and factorized (the last one to confirm convergence).
+  const double it = std::max(1, t.iterations + t.solves);
   char line[256];
   out << title << "\n";
   std::snprintf(line, sizeof line, "  unknowns %d, Hessian nonzeros (upper) %lld, factor nonzeros %.0f, ordering %s\n",
                 t.last.unknowns, static_cast<long long>(t.last.hessian_nonzeros), t.last.factor_nonzeros,
                 t.last.ordering.c_str());
   out << line;
-  std::snprintf(line, sizeof line, "  %d solves, %.1f Newton iterations per solve, %s\n", t.solves,
+  std::snprintf(line, sizeof line, "  %d solves, %.1f Newton steps per solve, %s\n", t.solves,
                 static_cast<double>(t.iterations) / t.solves, t.last.status.c_str());
   out << line;
   std::snprintf(line, sizeof line, "  per solve: total %.3f ms, symbolic analysis %.3f ms\n",
                 1e3 * t.total / t.solves, 1e3 * t.analysis / t.solves);
   out << line;
   std::snprintf(line, sizeof line,
-                "  per iteration: %.3f ms = assembly %.3f + factorization %.3f + solve %.3f + line search %.3f ms\n",
+                "  per Newton iterate: %.3f ms = assembly %.3f + factorization %.3f + solve %.3f + line search %.3f ms\n",
                 1e3 * (t.assembly + t.factorization + t.solve + t.line_search) / it, 1e3 * t.assembly / it,
                 1e3 * t.factorization / it, 1e3 * t.solve / it, 1e3 * t.line_search / it);
   out << line;
@@ -54,7 +56,7 @@ void print(std::ostream& out, const std::string& title, const Totals& t) {
 }  // namespace
 
 void run_bench(const BenchOptions& options, std::ostream& out) {
-  {
+  if (options.chain) {
     Totals t;
     for (int r = 0; r < options.chain_repeats; ++r) {
       SpineChain chain = make_spine_chain();
@@ -64,7 +66,7 @@ void run_bench(const BenchOptions& options, std::ostream& out) {
     }
     print(out, "spine chain: 17 vertebrae, 16 Table 2 joints, 3 target springs (apex weight 1e12)", t);
   }
-  {
+  if (options.random) {
     Totals t;
     const int n = options.random_bodies;
     for (int r = 0; r < options.random_repeats; ++r) {
@@ -75,6 +77,23 @@ void run_bench(const BenchOptions& options, std::ostream& out) {
     print(out,
           "random multibody system: " + std::to_string(n) + " bodies, " + std::to_string(n - 1 + n / 2) +
               " joints (tree + loops), target springs on 10 % of the bodies",
+          t);
+  }
+  for (int size : options.tissue_sizes) {
+    // TetGen's quality refinement leaves the mean volume about 1/2.9 of the bound.
+    const double tissue_volume = 0.2 * 0.1 * 0.1 - 2 * 0.03 * 0.03 * 0.03;
+    const auto t0 = std::chrono::steady_clock::now();
+    SoftBlock b = make_soft_block(2.9 * tissue_volume / size);
+    const double meshing = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    Configuration q = b.rest;
+    Totals t;
+    t.add(newton_solve({b.tissue.get(), &b.targets}, q));
+    char line[200];
+    std::snprintf(line, sizeof line, " (TetGen and setup %.2f s)", meshing);
+    print(out,
+          "soft-tissue block: " + std::to_string(b.volume.mesh.num_tets()) + " tetrahedra, " +
+              std::to_string(b.tissue->num_free_nodes()) + " free nodes, 2 embedded bones (" +
+              std::to_string(b.tissue->num_embedded_nodes()) + " nodes), 2 target springs" + line,
           t);
   }
 }

@@ -3,6 +3,7 @@
 /// `torsomorph bench`: timings of the solver and its phases.
 
 #include <ostream>
+#include <vector>
 
 namespace torsomorph {
 
@@ -10,6 +11,10 @@ struct BenchOptions {
   int chain_repeats = 200;     ///< solves of the spine chain
   int random_bodies = 5000;    ///< bodies of the larger random system
   int random_repeats = 3;
+  /// Approximate tetrahedron counts of the soft-tissue block runs (empty: skip them).
+  std::vector<int> tissue_sizes = {10000, 50000, 100000};
+  bool chain = true;
+  bool random = true;
 };
 
 /// Runs the benchmarks and prints a table per problem to `out`.

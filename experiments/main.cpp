@@ -43,6 +43,12 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
 
+  bench_cmd->add_option("--tissue-sizes", bench.tissue_sizes, "approximate tetrahedron counts of the soft-tissue runs")
+      ->capture_default_str();
+  bool no_chain = false, no_random = false;
+  bench_cmd->add_flag("--no-chain", no_chain, "skip the spine chain");
+  bench_cmd->add_flag("--no-random", no_random, "skip the random multibody system");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -51,6 +57,8 @@ int main(int argc, char** argv) {
   try {
     if (*demo_cmd) return torsomorph::run_demo(demo_out, demo);
     if (*bench_cmd) {
+      bench.chain = !no_chain;
+      bench.random = !no_random;
       torsomorph::run_bench(bench, std::cout);
       return 0;
     }

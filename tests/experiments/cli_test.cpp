@@ -70,11 +70,12 @@ TEST(Cli, ASolveThatDoesNotConvergeExitsThreeAndSaysSoInTheFolderName) {
 }
 
 TEST(Cli, BenchPrintsPerPhaseTimings) {
-  const CommandResult r = run("bench --chain-repeats 2 --bodies 50 --random-repeats 1");
+  const CommandResult r = run("bench --chain-repeats 2 --bodies 50 --random-repeats 1 --tissue-sizes 2000");
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("per iteration:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("per Newton iterate:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("factorization"), std::string::npos);
   EXPECT_NE(r.output.find("spine chain"), std::string::npos);
+  EXPECT_NE(r.output.find("soft-tissue block"), std::string::npos);
 }
 
 TEST(Cli, UnknownSubcommandIsAnError) {
