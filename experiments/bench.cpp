@@ -80,11 +80,15 @@ void run_bench(const BenchOptions& options, std::ostream& out) {
           t);
   }
   for (int size : options.tissue_sizes) {
-    // TetGen's quality refinement leaves the mean volume about 1/2.9 of the bound.
+    // TetGen's quality refinement leaves the mean volume about 1/2.9 of the bound; one
+    // rescaled second meshing brings the count close to the requested size.
     const double tissue_volume = 0.2 * 0.1 * 0.1 - 2 * 0.03 * 0.03 * 0.03;
+    double bound = 2.9 * tissue_volume / size;
     const auto t0 = std::chrono::steady_clock::now();
-    SoftBlock b = make_soft_block(2.9 * tissue_volume / size);
-    const double meshing = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    SoftBlock b = make_soft_block(bound);
+    bound *= static_cast<double>(b.volume.mesh.num_tets()) / size;
+    b = make_soft_block(bound);
+    const double meshing = 0.5 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     Configuration q = b.rest;
     Totals t;
     t.add(newton_solve({b.tissue.get(), &b.targets}, q));
