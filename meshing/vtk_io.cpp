@@ -105,6 +105,21 @@ void require_readable(const fs::path& file) {
   if (!fs::is_regular_file(file)) throw std::invalid_argument(file.string() + ": not a regular file");
 }
 
+// Attaches the fields and writes the data set with an XML writer in appended raw binary.
+template <class Writer>
+void write_xml(const fs::path& file, vtkDataSet* data, const std::vector<DataField>& point_data,
+               const std::vector<DataField>& cell_data, int num_points, int num_cells) {
+  const std::string where = file.string();
+  for (const DataField& f : point_data) data->GetPointData()->AddArray(to_vtk(f, num_points, where));
+  for (const DataField& f : cell_data) data->GetCellData()->AddArray(to_vtk(f, num_cells, where));
+  vtkNew<Writer> writer;
+  writer->SetFileName(file.c_str());
+  writer->SetInputData(data);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  if (writer->Write() != 1) throw std::runtime_error(where + ": could not be written");
+}
+
 std::string extension(const fs::path& file) {
   std::string ext = file.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -201,15 +216,7 @@ void write_vtp(const fs::path& file, const PolyData& d) {
     }
     poly->SetPolys(polys);
   }
-  const std::string where = file.string();
-  for (const DataField& f : d.point_data) poly->GetPointData()->AddArray(to_vtk(f, static_cast<int>(d.points.cols()), where));
-  for (const DataField& f : d.cell_data) poly->GetCellData()->AddArray(to_vtk(f, d.num_cells(), where));
-  vtkNew<vtkXMLPolyDataWriter> writer;
-  writer->SetFileName(file.c_str());
-  writer->SetInputData(poly);
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();
-  if (writer->Write() != 1) throw std::runtime_error(where + ": could not be written");
+  write_xml<vtkXMLPolyDataWriter>(file, poly, d.point_data, d.cell_data, static_cast<int>(d.points.cols()), d.num_cells());
 }
 
 PolyData read_vtp(const fs::path& file) {
@@ -259,15 +266,8 @@ void write_vtu(const fs::path& file, const TetGrid& g) {
     const vtkIdType ids[4] = {g.tets(0, t), g.tets(1, t), g.tets(2, t), g.tets(3, t)};
     grid->InsertNextCell(VTK_TETRA, 4, ids);
   }
-  const std::string where = file.string();
-  for (const DataField& f : g.point_data) grid->GetPointData()->AddArray(to_vtk(f, static_cast<int>(g.points.cols()), where));
-  for (const DataField& f : g.cell_data) grid->GetCellData()->AddArray(to_vtk(f, static_cast<int>(g.tets.cols()), where));
-  vtkNew<vtkXMLUnstructuredGridWriter> writer;
-  writer->SetFileName(file.c_str());
-  writer->SetInputData(grid);
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();
-  if (writer->Write() != 1) throw std::runtime_error(where + ": could not be written");
+  write_xml<vtkXMLUnstructuredGridWriter>(file, grid, g.point_data, g.cell_data, static_cast<int>(g.points.cols()),
+                                          static_cast<int>(g.tets.cols()));
 }
 
 TetGrid read_vtu(const fs::path& file) {
