@@ -1,4 +1,5 @@
 torsomorph_library(meshing
-  SOURCES primitives.cpp surface_checks.cpp tetrahedralize.cpp triangle_mesh.cpp vtk_io.cpp
+  SOURCES alpha_wrap.cpp primitives.cpp rib_shape.cpp surface_checks.cpp sweep.cpp template_generator.cpp
+          tetrahedralize.cpp triangle_mesh.cpp vtk_io.cpp
   PUBLIC_DEPS torsomorph::core
   PRIVATE_DEPS torsomorph_tetgen CGAL::CGAL ${VTK_LIBRARIES})

@@ -2,6 +2,7 @@
 
 #include "meshing/surface_checks.h"
 
+#include <array>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/intersection.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
@@ -23,15 +25,22 @@ using Mesh = CGAL::Surface_mesh<Point>;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 Mesh to_cgal(const TriangleMesh& m) {
-  Mesh out;
-  std::vector<Mesh::Vertex_index> v;
-  v.reserve(static_cast<size_t>(m.num_vertices()));
-  for (int i = 0; i < m.num_vertices(); ++i) v.push_back(out.add_vertex(Point(m.vertices(0, i), m.vertices(1, i), m.vertices(2, i))));
+  // Faces are added as a soup: Surface_mesh::add_face refuses faces that make a vertex
+  // temporarily non-manifold, which depends on the order of the triangles.
+  std::vector<Point> points;
+  points.reserve(static_cast<size_t>(m.num_vertices()));
+  for (int i = 0; i < m.num_vertices(); ++i) points.emplace_back(m.vertices(0, i), m.vertices(1, i), m.vertices(2, i));
+  std::vector<std::array<std::size_t, 3>> faces;
+  faces.reserve(static_cast<size_t>(m.num_triangles()));
   for (int t = 0; t < m.num_triangles(); ++t) {
-    const auto f = out.add_face(v[static_cast<size_t>(m.triangles(0, t))], v[static_cast<size_t>(m.triangles(1, t))],
-                                v[static_cast<size_t>(m.triangles(2, t))]);
-    if (f == Mesh::null_face()) throw std::invalid_argument("triangle " + std::to_string(t) + " breaks the manifold");
+    faces.push_back({static_cast<std::size_t>(m.triangles(0, t)), static_cast<std::size_t>(m.triangles(1, t)),
+                     static_cast<std::size_t>(m.triangles(2, t))});
   }
+  if (!PMP::is_polygon_soup_a_polygon_mesh(faces)) {
+    throw std::invalid_argument("the triangles do not form a manifold surface (a pinched vertex or edge)");
+  }
+  Mesh out;
+  PMP::polygon_soup_to_polygon_mesh(points, faces, out);
   return out;
 }
 

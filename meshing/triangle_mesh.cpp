@@ -169,10 +169,40 @@ MeshCheck check_closed_manifold(const TriangleMesh& m) {
     else if (total > 2) ++check.non_manifold_edges;
     else if (count.first != 1) ++check.misoriented_edges;
   }
+  // Pinched vertices: the triangles around a vertex must form one fan (connected through
+  // edges at that vertex).
+  std::vector<std::vector<int>> around(static_cast<size_t>(m.num_vertices()));
+  for (int t = 0; t < m.num_triangles(); ++t) {
+    for (int k = 0; k < 3; ++k) around[static_cast<size_t>(m.triangles(k, t))].push_back(t);
+  }
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const std::vector<int>& fan = around[static_cast<size_t>(v)];
+    if (fan.size() < 2) continue;
+    // Union of triangles sharing an edge (v, w).
+    std::vector<int> parent(fan.size());
+    for (size_t i = 0; i < fan.size(); ++i) parent[i] = static_cast<int>(i);
+    auto root = [&](int i) {
+      while (parent[static_cast<size_t>(i)] != i) i = parent[static_cast<size_t>(i)] = parent[static_cast<size_t>(parent[static_cast<size_t>(i)])];
+      return i;
+    };
+    std::map<int, int> first_with;  // other vertex w -> fan index
+    for (size_t i = 0; i < fan.size(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        const int w = m.triangles(k, fan[i]);
+        if (w == v) continue;
+        auto [it, inserted] = first_with.emplace(w, static_cast<int>(i));
+        if (!inserted) parent[static_cast<size_t>(root(static_cast<int>(i)))] = root(it->second);
+      }
+    }
+    int components = 0;
+    for (size_t i = 0; i < fan.size(); ++i) components += root(static_cast<int>(i)) == static_cast<int>(i);
+    if (components > 1) ++check.pinched_vertices;
+  }
   if (check.boundary_edges) check.problem = "the surface is open: " + std::to_string(check.boundary_edges) + " boundary edges";
   else if (check.non_manifold_edges) check.problem = std::to_string(check.non_manifold_edges) + " non-manifold edges";
   else if (check.misoriented_edges) check.problem = std::to_string(check.misoriented_edges) + " inconsistently oriented edges";
   else if (check.degenerate_triangles) check.problem = std::to_string(check.degenerate_triangles) + " degenerate triangles";
+  else if (check.pinched_vertices) check.problem = std::to_string(check.pinched_vertices) + " pinched (non-manifold) vertices";
   return check;
 }
 

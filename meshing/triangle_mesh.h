@@ -38,6 +38,7 @@ struct MeshCheck {
   int non_manifold_edges = 0;
   int misoriented_edges = 0;
   int degenerate_triangles = 0;
+  int pinched_vertices = 0;  ///< vertices whose triangles form more than one fan
   bool ok() const { return problem.empty(); }
 };
 MeshCheck check_closed_manifold(const TriangleMesh& mesh);

@@ -1,0 +1,16 @@
+#pragma once
+/// @file
+/// Frontal and sagittal drawings of a template (bones projected), for judging the anatomy.
+
+#include <string>
+
+#include "meshing/torso_template.h"
+
+namespace torsomorph {
+
+/// SVG of the bones projected on the frontal plane (seen from the front: the patient's
+/// left on the image right) or the sagittal plane (seen from the patient's left: anterior
+/// on the image left), triangles filled per bone kind, with the skin outline if present.
+std::string template_svg(const TorsoTemplate& tpl, bool frontal);
+
+}  // namespace torsomorph

@@ -1,0 +1,62 @@
+// The only translation unit that includes CGAL's alpha wrapping (slow to compile).
+
+#include "meshing/alpha_wrap.h"
+
+#include <array>
+#include <stdexcept>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/alpha_wrap_3.h>
+
+namespace torsomorph {
+
+namespace {
+TriangleMesh wrap_once(const std::vector<const TriangleMesh*>& soup, double alpha, double offset) {
+  using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Point = Kernel::Point_3;
+  if (!(alpha > 0.0) || !(offset > 0.0)) throw std::invalid_argument("alpha_wrap: alpha and offset must be positive");
+  std::vector<Point> points;
+  std::vector<std::array<std::size_t, 3>> faces;
+  for (const TriangleMesh* m : soup) {
+    const std::size_t base = points.size();
+    for (int i = 0; i < m->num_vertices(); ++i) points.emplace_back(m->vertices(0, i), m->vertices(1, i), m->vertices(2, i));
+    for (int t = 0; t < m->num_triangles(); ++t) {
+      faces.push_back({base + static_cast<std::size_t>(m->triangles(0, t)), base + static_cast<std::size_t>(m->triangles(1, t)),
+                       base + static_cast<std::size_t>(m->triangles(2, t))});
+    }
+  }
+  if (faces.empty()) throw std::invalid_argument("alpha_wrap: nothing to wrap");
+  CGAL::Surface_mesh<Point> wrap;
+  CGAL::alpha_wrap_3(points, faces, alpha, offset, wrap);
+  wrap.collect_garbage();  // contiguous indices
+  TriangleMesh out;
+  out.vertices.resize(3, static_cast<Eigen::Index>(wrap.number_of_vertices()));
+  std::vector<int> index(wrap.num_vertices(), -1);
+  int n = 0;
+  for (auto v : wrap.vertices()) {
+    const Point& p = wrap.point(v);
+    out.vertices.col(n) = Eigen::Vector3d(p.x(), p.y(), p.z());
+    index[static_cast<std::size_t>(v.idx())] = n++;
+  }
+  out.triangles.resize(3, static_cast<Eigen::Index>(wrap.number_of_faces()));
+  int t = 0;
+  for (auto f : wrap.faces()) {
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(wrap.halfedge(f), wrap)) out.triangles(k++, t) = index[static_cast<std::size_t>(v.idx())];
+    ++t;
+  }
+  return out;
+}
+}  // namespace
+
+TriangleMesh alpha_wrap(const std::vector<const TriangleMesh*>& soup, double alpha, double offset) {
+  TriangleMesh out;
+  for (int attempt = 0; attempt < 6; ++attempt, alpha *= 0.93) {
+    out = wrap_once(soup, alpha, offset);
+    if (check_closed_manifold(out).ok()) return out;
+  }
+  throw std::runtime_error("alpha_wrap: no manifold wrap found: " + check_closed_manifold(out).problem);
+}
+
+}  // namespace torsomorph

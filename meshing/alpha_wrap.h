@@ -1,0 +1,18 @@
+#pragma once
+/// @file
+/// Watertight wrapping of triangle soups (CGAL's 3D alpha wrapping, behind this interface).
+
+#include <vector>
+
+#include "meshing/triangle_mesh.h"
+
+namespace torsomorph {
+
+/// A closed, 2-manifold, outward-oriented surface without self-intersections that encloses
+/// the union of the given (possibly overlapping, open or intersecting) surfaces at distance
+/// `offset`, with features smaller than about `alpha` closed over (Portaneri et al. 2022,
+/// "Alpha wrapping with an offset"). Lengths in the input's unit. Should the wrap come out
+/// with a pinched vertex, it is redone with a slightly smaller alpha (up to five times).
+TriangleMesh alpha_wrap(const std::vector<const TriangleMesh*>& soup, double alpha, double offset);
+
+}  // namespace torsomorph

@@ -1,0 +1,27 @@
+#pragma once
+/// @file
+/// The built-in template torso: a parametric, healthy adolescent female skeleton (T1..L5,
+/// pelvis, sternum, 24 ribs), costal cartilage as a stiffer tissue region, joints,
+/// landmarks, and the soft tissue between skin and bones. Sources are cited beside each
+/// number in template_generator.cpp and summarized in docs/template.md.
+
+#include <functional>
+#include <string>
+
+#include "meshing/torso_template.h"
+
+namespace torsomorph {
+
+/// Progress messages of the long phases ("wrapping bones", "meshing tissue", ...).
+using ProgressCallback = std::function<void(const std::string&)>;
+
+/// Generates the skeleton, joints and landmarks, and (unless `with_tissue` is false) the
+/// skin and the tetrahedral soft tissue. Deterministic for given parameters.
+/// Throws std::invalid_argument for parameters out of range.
+TorsoTemplate generate_template(const TemplateParameters& parameters, bool with_tissue = true,
+                                const ProgressCallback& progress = {});
+
+/// The vertebra names T1..T12, L1..L5.
+const std::vector<std::string>& template_vertebra_names();
+
+}  // namespace torsomorph
