@@ -10,6 +10,8 @@
 #include "core/errors.h"
 #include "experiments/bench.h"
 #include "experiments/demo.h"
+#include "experiments/template_io.h"
+#include "meshing/template_generator.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"torsomorph: personalized torso skeleton models of scoliosis patients from biplanar radiographs"};
@@ -30,6 +32,25 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   demo_cmd->add_flag("--quiet", demo.quiet, "no progress output");
+
+  torsomorph::TemplateParameters tparams;
+  std::string template_out = "out/template";
+  bool template_quiet = false;
+  CLI::App* template_cmd = app.add_subcommand("template", "Generate the built-in template torso and write its folder");
+  template_cmd->add_option("--out", template_out, "output folder (written atomically)")->capture_default_str();
+  template_cmd->add_option("--age", tparams.age_years, "age [years]")->capture_default_str()->check(CLI::Range(8.0, 25.0));
+  template_cmd->add_option("--stature", tparams.stature_mm, "stature [mm]")->capture_default_str()->check(CLI::Range(1100.0, 1900.0));
+  template_cmd->add_option("--rib-cage-width", tparams.rib_cage_width_mm, "outer width at rib 6 [mm]")
+      ->capture_default_str()
+      ->check(CLI::Range(160.0, 340.0));
+  template_cmd->add_option("--kyphosis", tparams.kyphosis_deg, "T1-T12 kyphosis [deg]")->capture_default_str()->check(CLI::Range(10.0, 70.0));
+  template_cmd->add_option("--lordosis", tparams.lordosis_deg, "L1-L5 lordosis [deg]")->capture_default_str()->check(CLI::Range(10.0, 75.0));
+  template_cmd->add_option("--resolution", tparams.resolution, "tissue and bone resolution")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"coarse", "default", "fine"}));
+  template_cmd->add_option("--max-tet-volume", tparams.max_tet_volume_mm3, "tetrahedron volume bound [mm^3], overrides --resolution")
+      ->check(CLI::PositiveNumber);
+  template_cmd->add_flag("--quiet", template_quiet, "no progress output");
 
   torsomorph::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand("bench", "Print solver timings per Newton iteration and per phase");
@@ -56,6 +77,17 @@ int main(int argc, char** argv) {
   }
   try {
     if (*demo_cmd) return torsomorph::run_demo(demo_out, demo);
+    if (*template_cmd) {
+      const torsomorph::TorsoTemplate tpl = torsomorph::generate_template(tparams, true, [&](const std::string& phase) {
+        if (!template_quiet) std::fprintf(stderr, "template: %s\n", phase.c_str());
+      });
+      torsomorph::write_template(tpl, template_out);
+      if (!template_quiet) {
+        std::printf("template: %zu bones, %zu joints, %zu landmarks, %d tetrahedra; written to %s\n", tpl.bones.size(),
+                    tpl.joints.size(), tpl.landmarks.size(), tpl.tissue.mesh.num_tets(), template_out.c_str());
+      }
+      return 0;
+    }
     if (*bench_cmd) {
       bench.chain = !no_chain;
       bench.random = !no_random;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "core/so3.h"
@@ -96,13 +97,15 @@ struct Resolution {
   int rib_sides;
   double skin_alpha;     // envelope wrap
   double max_tet_volume; // [mm^3]
+  int core_sides;        // sides of the tissue cores of the bones
+  int core_rib_samples;  // centreline points of a rib's core
 };
 
 Resolution resolution_of(const TemplateParameters& p) {
   Resolution r;
-  if (p.resolution == "coarse") r = {9.0, 14, 5, 60.0, 6000.0};
-  else if (p.resolution == "default") r = {7.0, 20, 6, 45.0, 2500.0};
-  else if (p.resolution == "fine") r = {4.0, 30, 8, 35.0, 800.0};
+  if (p.resolution == "coarse") r = {9.0, 14, 5, 60.0, 12000.0, 4, 6};
+  else if (p.resolution == "default") r = {7.0, 20, 6, 45.0, 4000.0, 8, 9};
+  else if (p.resolution == "fine") r = {4.0, 30, 8, 35.0, 1000.0, 6, 14};
   else throw std::invalid_argument("template resolution must be coarse, default or fine, got '" + p.resolution + "'");
   if (p.max_tet_volume_mm3 > 0.0) r.max_tet_volume = p.max_tet_volume_mm3;
   return r;
@@ -334,6 +337,13 @@ void build_rib_cage(TorsoTemplate& tpl, const TemplateParameters& params, const 
       bone.frame.R.col(1) = r.plane_y;
       bone.frame.R.col(2) = r.plane_z;
       bone.surface = sweep_tube(r.centre, r.up, r.a, r.b, res.rib_sides);
+      // Ribs are too thin to be holes of a tissue mesh of this resolution: points on their
+      // centreline anchor them instead.
+      {
+        const size_t step = std::max<size_t>(1, r.centre.size() / static_cast<size_t>(res.core_rib_samples));
+        for (size_t i = 0; i < r.centre.size(); i += step) bone.anchors.push_back(r.centre[i]);
+        if ((bone.anchors.back() - r.centre.back()).norm() > 1e-9) bone.anchors.push_back(r.centre.back());
+      }
       tpl.landmarks.push_back(landmark(bone.name + ".head", bone.name, r.head));
       tpl.landmarks.push_back(landmark(bone.name + ".neck", bone.name, r.neck));
       tpl.bones.push_back(std::move(bone));
@@ -390,6 +400,15 @@ void build_rib_cage(TorsoTemplate& tpl, const TemplateParameters& params, const 
     bone.kind = "sternum";
     bone.frame = frame_along(notch, axis_down, Vector3d::UnitX());
     bone.surface = sweep_tube(sc, su, sa, sb, 12);
+    std::vector<Vector3d> cc, cu;
+    std::vector<double> ca, cb;
+    for (size_t i = 0; i < sc.size(); i += 2) {
+      cc.push_back(sc[i]);
+      cu.push_back(su[i]);
+      ca.push_back(sa[i] - 1.5 * s);
+      cb.push_back(sb[i] - 1.5 * s);
+    }
+    bone.cores.push_back(sweep_tube(cc, cu, ca, cb, res.core_sides));
     tpl.bones.push_back(std::move(bone));
     tpl.landmarks.push_back(landmark("sternum.notch", "sternum", notch, -axis_down));
   }
@@ -464,8 +483,31 @@ void build_tissue(TorsoTemplate& tpl, const TemplateParameters& params, const Re
   say("tissue mesh (TetGen)");
   VolumeMeshInput in;
   in.outer = {"skin", tpl.tissue.skin};
-  for (const TemplateBone& b : tpl.bones) in.holes.push_back({b.name, b.surface});
-  for (const TissueRegion& r : tpl.tissue.regions) in.regions.push_back({r.name, r.surface});
+  std::vector<int> hole_bone;
+  for (size_t b = 0; b < tpl.bones.size(); ++b) {
+    for (size_t c = 0; c < tpl.bones[b].cores.size(); ++c) {
+      in.holes.push_back({tpl.bones[b].name + " core " + std::to_string(c), tpl.bones[b].cores[c]});
+      hole_bone.push_back(static_cast<int>(b));
+    }
+    for (const Vector3d& a : tpl.bones[b].anchors) {
+      in.points.push_back(a);
+      in.point_tags.push_back(static_cast<int>(b));
+    }
+  }
+  // Cartilage centrelines are inserted too (tag -2 - region), so that the mesh resolves the
+  // cartilage bars; their elements are found by the region surfaces below.
+  for (size_t r = 0; r < tpl.tissue.regions.size(); ++r) {
+    const TriangleMesh& m = tpl.tissue.regions[r].surface;
+    // The tube's ring centres: sweep_tube stores rings of equal size, then two cap centres.
+    const int sides = 6;
+    const int rings = (m.num_vertices() - 2) / sides;
+    for (int k = 0; k < rings; ++k) {
+      Vector3d c = Vector3d::Zero();
+      for (int j = 0; j < sides; ++j) c += m.vertices.col(k * sides + j);
+      in.points.push_back(c / sides);
+      in.point_tags.push_back(-2 - static_cast<int>(r));
+    }
+  }
   TetgenOptions opt;
   opt.max_volume = res.max_tet_volume;
   opt.max_radius_edge_ratio = 2.0;
@@ -473,20 +515,55 @@ void build_tissue(TorsoTemplate& tpl, const TemplateParameters& params, const Re
   const VolumeMesh vm = tetrahedralize(in, opt);
   TemplateTissue& tissue = tpl.tissue;
   tissue.mesh = vm.mesh;
-  for (int e = 0; e < tissue.mesh.num_tets(); ++e) {
-    const int r = tissue.mesh.region(e);
-    tissue.mesh.region(e) = r == 0 ? 0 : tpl.tissue.regions[static_cast<size_t>(r - 1)].material;
-  }
   tissue.materials = {{"soft_tissue", 20e3, 0.45}, {"costal_cartilage", 15e6, 0.40}};
-  tissue.node_bone.assign(static_cast<size_t>(tissue.mesh.num_nodes()), -1);
-  for (int n = 0; n < tissue.mesh.num_nodes(); ++n) tissue.node_bone[static_cast<size_t>(n)] = vm.node_hole(n);
+  const int nn = tissue.mesh.num_nodes();
+  tissue.node_bone.assign(static_cast<size_t>(nn), -1);
+  for (int n = 0; n < nn; ++n) {
+    const int h = vm.node_hole(n), t = vm.node_point_tag(n);
+    if (h >= 0) tissue.node_bone[static_cast<size_t>(n)] = hole_bone[static_cast<size_t>(h)];
+    else if (t >= 0) tissue.node_bone[static_cast<size_t>(n)] = t;
+  }
+  // Nodes that fall inside a bone move with it too.
+  for (size_t b = 0; b < tpl.bones.size(); ++b) {
+    const TriangleMesh& surf = tpl.bones[b].surface;
+    const Eigen::AlignedBox3d box = surf.bounds();
+    for (int n = 0; n < nn; ++n) {
+      if (tissue.node_bone[static_cast<size_t>(n)] >= 0 || !box.contains(tissue.mesh.nodes.col(n))) continue;
+      if (winding_number(surf, tissue.mesh.nodes.col(n)) > 0.5) tissue.node_bone[static_cast<size_t>(n)] = static_cast<int>(b);
+    }
+  }
+  // Cartilage elements: centroid inside a cartilage bar, or two corners on its centreline.
+  tissue.mesh.region = Eigen::VectorXi::Zero(tissue.mesh.num_tets());
+  std::vector<int> element_cartilage(static_cast<size_t>(tissue.mesh.num_tets()), -1);
+  std::vector<Eigen::AlignedBox3d> region_box;
+  for (const TissueRegion& r : tpl.tissue.regions) region_box.push_back(r.surface.bounds());
+  for (int e = 0; e < tissue.mesh.num_tets(); ++e) {
+    Vector3d centroid = Vector3d::Zero();
+    std::map<int, int> on_line;
+    for (int a = 0; a < 4; ++a) {
+      const int node = tissue.mesh.tets(a, e);
+      centroid += 0.25 * tissue.mesh.nodes.col(node);
+      if (vm.node_point_tag(node) <= -2) ++on_line[-2 - vm.node_point_tag(node)];
+    }
+    for (const auto& [r, count] : on_line) {
+      if (count >= 2) element_cartilage[static_cast<size_t>(e)] = r;
+    }
+    for (size_t r = 0; r < region_box.size() && element_cartilage[static_cast<size_t>(e)] < 0; ++r) {
+      if (region_box[r].contains(centroid) && winding_number(tpl.tissue.regions[r].surface, centroid) > 0.5) {
+        element_cartilage[static_cast<size_t>(e)] = static_cast<int>(r);
+      }
+    }
+    if (element_cartilage[static_cast<size_t>(e)] >= 0) {
+      tissue.mesh.region(e) = tpl.tissue.regions[static_cast<size_t>(element_cartilage[static_cast<size_t>(e)])].material;
+    }
+  }
   // Cartilage ends: the region's nodes within the end gap (plus 1 mm) of the bones it joins
   // move with those bones, so the cartilage is attached to rib and sternum.
   const double bond = 3.0 * s;
   std::vector<int> node_region(static_cast<size_t>(tissue.mesh.num_nodes()), 0);
   for (int e = 0; e < tissue.mesh.num_tets(); ++e) {
-    if (vm.mesh.region(e) == 0) continue;
-    for (int a = 0; a < 4; ++a) node_region[static_cast<size_t>(tissue.mesh.tets(a, e))] = vm.mesh.region(e);
+    if (element_cartilage[static_cast<size_t>(e)] < 0) continue;
+    for (int a = 0; a < 4; ++a) node_region[static_cast<size_t>(tissue.mesh.tets(a, e))] = element_cartilage[static_cast<size_t>(e)] + 1;
   }
   for (int n = 0; n < tissue.mesh.num_nodes(); ++n) {
     const int r = node_region[static_cast<size_t>(n)];
@@ -598,6 +675,18 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
     bone.kind = "vertebra";
     bone.frame = X;
     bone.surface = bone_wrap(parts, res.bone_alpha * s, 0.4 * s);
+    // Core: the vertebral body, 1.5 mm inside its surface.
+    {
+      std::vector<Vector3d> c, u;
+      std::vector<double> a, b;
+      for (int j = 0; j <= 1; ++j) {
+        c.push_back(W(0.0, (j == 0 ? -0.5 : 0.5) * v.height + (j == 0 ? 1.5 : -1.5) * s, 0.0));
+        u.push_back(X.R.col(0));
+        a.push_back(0.5 * v.width * 0.94 - 1.5 * s);
+        b.push_back(0.5 * v.depth * 0.94 - 1.5 * s);
+      }
+      bone.cores.push_back(sweep_tube(c, u, a, b, res.core_sides));
+    }
     tpl.bones.push_back(std::move(bone));
 
     // Landmarks of metrics.md.
@@ -649,7 +738,7 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
     // The sacrum runs from S1 down and back, perpendicular to its endplate.
     const Vector3d down = -n_s1;
     const Vector3d ant = Rs * Vector3d(0.0, 0.0, 1.0);
-    std::vector<TriangleMesh> parts;
+    std::vector<TriangleMesh> parts, pelvis_cores;
     {
       std::vector<Vector3d> c, u;
       std::vector<double> a, b;
@@ -661,6 +750,15 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
         b.push_back(0.5 * v5.depth * lerp(0.9, 0.4, t));
       }
       parts.push_back(sweep_tube(c, u, a, b, 12));
+      std::vector<Vector3d> cc, cu;
+      std::vector<double> ca, cb;
+      for (size_t j = 0; j < c.size(); j += 2) {
+        cc.push_back(c[j]);
+        cu.push_back(u[j]);
+        ca.push_back(a[j] - 2.0 * s);
+        cb.push_back(b[j] - 2.0 * s);
+      }
+      pelvis_cores.push_back(sweep_tube(cc, cu, ca, cb, res.core_sides));
     }
     Vector3d crest[2];
     for (int side = 0; side < 2; ++side) {
@@ -683,6 +781,17 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
         b.push_back(4.0 * s);
       }
       parts.push_back(sweep_tube(c, u, a, b, 10));
+      {
+        std::vector<Vector3d> cc, cu;
+        std::vector<double> ca, cb;
+        for (size_t j = 1; j < c.size(); j += 2) {
+          cc.push_back(c[j]);
+          cu.push_back(u[j]);
+          ca.push_back(a[j] - 2.0 * s);
+          cb.push_back(b[j] - 1.5 * s);
+        }
+        pelvis_cores.push_back(sweep_tube(cc, cu, ca, cb, res.core_sides));
+      }
       // Crest top: the highest point of the wing's upper edge.
       double best = -1e300;
       for (int j = n / 2; j <= n; ++j) {
@@ -696,6 +805,7 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
     bone.frame.t = s1;
     bone.frame.R = Rs;
     bone.surface = bone_wrap(parts, res.bone_alpha * s * 1.5, 0.5 * s);
+    bone.cores = pelvis_cores;
     tpl.bones.push_back(std::move(bone));
     tpl.landmarks.push_back(landmark("pelvis.S1", "pelvis", s1, n_s1));
     tpl.landmarks.push_back(landmark("pelvis.iliac_crest_left", "pelvis", crest[0]));

@@ -1,6 +1,8 @@
 #include "meshing/tetrahedralize.h"
 
 #include <algorithm>
+#include <array>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -86,8 +88,20 @@ VolumeMesh tetrahedralize(const VolumeMeshInput& input, const TetgenOptions& opt
     in.regionlist[5 * r + 4] = -1.0;
   }
 
+  tetgenio addin;
+  const bool insert = !input.points.empty();
+  if (insert) {
+    if (input.point_tags.size() != input.points.size()) throw std::invalid_argument("tetrahedralize: one tag per inserted point");
+    addin.numberofpoints = static_cast<int>(input.points.size());
+    addin.pointlist = new REAL[3 * input.points.size()];
+    for (size_t i = 0; i < input.points.size(); ++i) {
+      for (int d = 0; d < 3; ++d) addin.pointlist[3 * i + static_cast<size_t>(d)] = input.points[i](d);
+    }
+  }
   std::ostringstream sw;
   sw << "pzA";
+  if (insert) sw << "i";
+  sw << "O" << options.optimization_level << "/7";
   if (options.max_radius_edge_ratio > 0.0) sw << "q" << options.max_radius_edge_ratio << "/" << options.min_dihedral_deg;
   if (options.max_volume > 0.0) sw << "a" << options.max_volume;
   if (options.preserve_surfaces) sw << "Y";
@@ -96,7 +110,7 @@ VolumeMesh tetrahedralize(const VolumeMeshInput& input, const TetgenOptions& opt
   std::vector<char> buffer(switches.begin(), switches.end());
   buffer.push_back('\0');
   try {
-    ::tetrahedralize(buffer.data(), &in, &out);
+    ::tetrahedralize(buffer.data(), &in, &out, insert ? &addin : nullptr);
   } catch (int code) {
     throw std::runtime_error("TetGen failed (" + switches + "): " + tetgen_error(code));
   }
@@ -124,6 +138,18 @@ VolumeMesh tetrahedralize(const VolumeMeshInput& input, const TetgenOptions& opt
     mesh.region(t) = attribute >= kRegionBase && attribute < kRegionBase + num_regions
                          ? static_cast<int>(attribute - kRegionBase) + 1
                          : 0;
+  }
+  result.node_point_tag = Eigen::VectorXi::Constant(out.numberofpoints, -1);
+  if (insert) {
+    // Inserted points keep their coordinates exactly; find them by value.
+    std::map<std::array<double, 3>, int> tag;
+    for (size_t i = 0; i < input.points.size(); ++i) {
+      tag[{input.points[i].x(), input.points[i].y(), input.points[i].z()}] = input.point_tags[i];
+    }
+    for (int i = 0; i < out.numberofpoints; ++i) {
+      auto it = tag.find({out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2]});
+      if (it != tag.end()) result.node_point_tag(i) = it->second;
+    }
   }
   result.node_hole = Eigen::VectorXi::Constant(out.numberofpoints, -1);
   result.node_on_outer.assign(static_cast<size_t>(out.numberofpoints), false);

@@ -21,6 +21,10 @@ struct VolumeMeshInput {
   NamedSurface outer;                ///< the envelope (skin)
   std::vector<NamedSurface> holes;   ///< removed from the volume (bones); their nodes are tagged
   std::vector<NamedSurface> regions; ///< enclosed sub-volumes with their own material (cartilage)
+  /// Points inserted as mesh nodes (TetGen's -i), each with a tag reported per node: a way
+  /// to anchor thin bones in the tissue without resolving their surfaces.
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> point_tags;
 };
 
 struct TetgenOptions {
@@ -28,6 +32,8 @@ struct TetgenOptions {
   double max_radius_edge_ratio = 1.8;
   /// Minimum dihedral angle TetGen aims for during refinement ('q.../angle') [deg].
   double min_dihedral_deg = 12.0;
+  /// TetGen's mesh optimization level ('O', 0 to 10) after refinement.
+  int optimization_level = 2;
   /// Maximum tetrahedron volume ('a'), in the input's length unit cubed; <= 0: none.
   double max_volume = 0.0;
   /// Keep the input surface triangles unsplit ('Y').
@@ -46,6 +52,8 @@ struct VolumeMesh {
   Eigen::VectorXi node_hole;
   /// Per node, true when it lies on the outer surface.
   std::vector<bool> node_on_outer;
+  /// Per node, the tag of the inserted point it is, or -1.
+  Eigen::VectorXi node_point_tag;
   /// TetGen's command line, for the record.
   std::string switches;
 };

@@ -19,6 +19,13 @@ struct TemplateBone {
   Pose frame;           ///< X_WB at rest [mm]: origin and axes of the bone (vertebra: body centre,
                         ///< x left, y along the superior endplate normal, z anterior)
   TriangleMesh surface; ///< closed, outward, in world coordinates at rest [mm]
+  /// The bone as the soft tissue sees it: one or more coarse closed surfaces inside the
+  /// bone (its core), meshed as holes whose nodes move with the bone. Keeps the tissue mesh
+  /// at a chosen resolution instead of resolving every process and gap of the bone.
+  std::vector<TriangleMesh> cores;
+  /// For bones too thin to be holes (ribs): points inside the bone inserted as tissue nodes
+  /// that move with it [mm].
+  std::vector<Eigen::Vector3d> anchors;
 };
 
 struct TemplateJoint {
