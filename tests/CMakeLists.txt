@@ -13,11 +13,12 @@ torsomorph_test(fem_tests
   SOURCES fem/box_grid_test.cpp fem/stable_neo_hookean_test.cpp fem/tet_elasticity_test.cpp fem/tet_geometry_test.cpp
   DEPS torsomorph::fem)
 torsomorph_test(meshing_tests
-  SOURCES meshing/tetrahedralize_test.cpp meshing/triangle_mesh_test.cpp meshing/vtk_io_test.cpp
+  SOURCES meshing/template_generator_test.cpp meshing/tetrahedralize_test.cpp meshing/triangle_mesh_test.cpp
+          meshing/vtk_io_test.cpp
   DEPS torsomorph::meshing)
 torsomorph_test(experiments_tests
   SOURCES experiments/cli_test.cpp experiments/output_dir_test.cpp experiments/soft_block_test.cpp
-          experiments/spine_chain_test.cpp experiments/svg_test.cpp
+          experiments/spine_chain_test.cpp experiments/svg_test.cpp experiments/torso_model_test.cpp
   DEPS torsomorph::experiments)
 target_compile_definitions(experiments_tests PRIVATE TORSOMORPH_EXE="$<TARGET_FILE:torsomorph>")
 add_dependencies(experiments_tests torsomorph)
