@@ -147,6 +147,14 @@ TriangleMesh read_surface(const fs::path& file) {
   quiet_vtk();
   require_readable(file);
   const std::string ext = extension(file);
+  if (ext == ".vtp") {
+    // A triangle VTP is taken as it is (exact points and order); other polygons below.
+    try {
+      PolyData d = read_vtp(file);
+      if (d.triangles.cols() > 0 && d.lines.cols() == 0) return TriangleMesh{d.points, d.triangles};
+    } catch (const std::invalid_argument&) {
+    }
+  }
   vtkSmartPointer<vtkAlgorithm> reader;
   if (ext == ".stl") {
     auto r = vtkSmartPointer<vtkSTLReader>::New();
