@@ -400,15 +400,10 @@ void build_rib_cage(TorsoTemplate& tpl, const TemplateParameters& params, const 
     bone.kind = "sternum";
     bone.frame = frame_along(notch, axis_down, Vector3d::UnitX());
     bone.surface = sweep_tube(sc, su, sa, sb, 12);
-    std::vector<Vector3d> cc, cu;
-    std::vector<double> ca, cb;
-    for (size_t i = 0; i < sc.size(); i += 2) {
-      cc.push_back(sc[i]);
-      cu.push_back(su[i]);
-      ca.push_back(sa[i] - 1.5 * s);
-      cb.push_back(sb[i] - 1.5 * s);
+    // The sternum is a thin plate: points across its mid-surface anchor it.
+    for (size_t i = 0; i < sc.size(); ++i) {
+      for (double f : {-0.5, 0.0, 0.5}) bone.anchors.push_back(sc[i] + f * sa[i] * Vector3d::UnitX());
     }
-    bone.cores.push_back(sweep_tube(cc, cu, ca, cb, res.core_sides));
     tpl.bones.push_back(std::move(bone));
     tpl.landmarks.push_back(landmark("sternum.notch", "sternum", notch, -axis_down));
   }
@@ -739,6 +734,7 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
     const Vector3d down = -n_s1;
     const Vector3d ant = Rs * Vector3d(0.0, 0.0, 1.0);
     std::vector<TriangleMesh> parts, pelvis_cores;
+    std::vector<Vector3d> pelvis_anchors;
     {
       std::vector<Vector3d> c, u;
       std::vector<double> a, b;
@@ -781,16 +777,9 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
         b.push_back(4.0 * s);
       }
       parts.push_back(sweep_tube(c, u, a, b, 10));
-      {
-        std::vector<Vector3d> cc, cu;
-        std::vector<double> ca, cb;
-        for (size_t j = 1; j < c.size(); j += 2) {
-          cc.push_back(c[j]);
-          cu.push_back(u[j]);
-          ca.push_back(a[j] - 2.0 * s);
-          cb.push_back(b[j] - 1.5 * s);
-        }
-        pelvis_cores.push_back(sweep_tube(cc, cu, ca, cb, res.core_sides));
+      // The iliac wings are thin plates: points spread over their mid-surface anchor them.
+      for (size_t j = 0; j < c.size(); ++j) {
+        for (double f : {-0.6, 0.0, 0.6}) pelvis_anchors.push_back(c[j] + f * a[j] * u[j]);
       }
       // Crest top: the highest point of the wing's upper edge.
       double best = -1e300;
@@ -806,6 +795,7 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
     bone.frame.R = Rs;
     bone.surface = bone_wrap(parts, res.bone_alpha * s * 1.5, 0.5 * s);
     bone.cores = pelvis_cores;
+    bone.anchors = pelvis_anchors;
     tpl.bones.push_back(std::move(bone));
     tpl.landmarks.push_back(landmark("pelvis.S1", "pelvis", s1, n_s1));
     tpl.landmarks.push_back(landmark("pelvis.iliac_crest_left", "pelvis", crest[0]));

@@ -130,7 +130,7 @@ TEST(TemplateGenerator, TissueMeshIsValidAndEveryBoneIsAnchoredInIt) {
   }
   const DihedralRange d = dihedral_angles(m);
   std::printf("tissue: %d tetrahedra, dihedral angles %.2f to %.2f deg\n", m.num_tets(), d.min_deg, d.max_deg);
-  EXPECT_GT(d.min_deg, 1.0);  // docs/template.md: below the 3 deg aimed at, slivers at the bone cores
+  EXPECT_GT(d.min_deg, 3.0);
   std::vector<int> per_bone(t.bones.size(), 0);
   for (int b : t.tissue.node_bone) {
     if (b >= 0) ++per_bone[static_cast<size_t>(b)];
