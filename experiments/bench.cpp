@@ -7,6 +7,8 @@
 #include "coupling/newton_solver.h"
 #include "experiments/random_system.h"
 #include "experiments/soft_block.h"
+#include "experiments/torso_model.h"
+#include "meshing/template_generator.h"
 #include "experiments/spine_chain.h"
 
 namespace torsomorph {
@@ -56,6 +58,41 @@ void print(std::ostream& out, const std::string& title, const Totals& t) {
 }  // namespace
 
 void run_bench(const BenchOptions& options, std::ostream& out) {
+  if (options.template_generation) {
+    out << "template generation (built-in torso, skeleton + skin + TetGen tissue):\n";
+    for (const char* res : {"coarse", "default", "fine"}) {
+      TemplateParameters p;
+      p.resolution = res;
+      std::vector<std::pair<std::string, double>> phases;
+      const auto t0 = std::chrono::steady_clock::now();
+      auto last = t0;
+      std::string current = "start";
+      const TorsoTemplate tpl = generate_template(p, true, [&](const std::string& phase) {
+        const auto now = std::chrono::steady_clock::now();
+        phases.emplace_back(current, std::chrono::duration<double>(now - last).count());
+        current = phase;
+        last = now;
+      });
+      const auto t1 = std::chrono::steady_clock::now();
+      phases.emplace_back(current, std::chrono::duration<double>(t1 - last).count());
+      const TorsoModel model(tpl);
+      const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      char line[300];
+      std::snprintf(line, sizeof line, "  %-7s %6d tetrahedra, %5d free nodes: generation %.2f s (", res, tpl.tissue.mesh.num_tets(),
+                    model.tissue()->num_free_nodes(), std::chrono::duration<double>(t1 - t0).count());
+      out << line;
+      bool first = true;
+      for (const auto& [name, secs] : phases) {
+        if (name == "start") continue;
+        std::snprintf(line, sizeof line, "%s%s %.2f", first ? "" : ", ", name.c_str(), secs);
+        out << line;
+        first = false;
+      }
+      std::snprintf(line, sizeof line, "), mechanical model %.2f s\n", build);
+      out << line;
+    }
+    out.flush();
+  }
   if (options.chain) {
     Totals t;
     for (int r = 0; r < options.chain_repeats; ++r) {

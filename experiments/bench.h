@@ -15,6 +15,7 @@ struct BenchOptions {
   std::vector<int> tissue_sizes = {10000, 50000, 100000};
   bool chain = true;
   bool random = true;
+  bool template_generation = true;  ///< time the built-in template at each resolution
 };
 
 /// Runs the benchmarks and prints a table per problem to `out`.

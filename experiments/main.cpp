@@ -66,7 +66,8 @@ int main(int argc, char** argv) {
 
   bench_cmd->add_option("--tissue-sizes", bench.tissue_sizes, "approximate tetrahedron counts of the soft-tissue runs")
       ->capture_default_str();
-  bool no_chain = false, no_random = false;
+  bool no_chain = false, no_random = false, no_template = false;
+  bench_cmd->add_flag("--no-template", no_template, "skip the template generation timings");
   bench_cmd->add_flag("--no-chain", no_chain, "skip the spine chain");
   bench_cmd->add_flag("--no-random", no_random, "skip the random multibody system");
 
@@ -91,6 +92,7 @@ int main(int argc, char** argv) {
     if (*bench_cmd) {
       bench.chain = !no_chain;
       bench.random = !no_random;
+      bench.template_generation = !no_template;
       torsomorph::run_bench(bench, std::cout);
       return 0;
     }

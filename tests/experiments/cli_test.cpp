@@ -70,12 +70,26 @@ TEST(Cli, ASolveThatDoesNotConvergeExitsThreeAndSaysSoInTheFolderName) {
 }
 
 TEST(Cli, BenchPrintsPerPhaseTimings) {
-  const CommandResult r = run("bench --chain-repeats 2 --bodies 50 --random-repeats 1 --tissue-sizes 2000");
+  const CommandResult r = run("bench --chain-repeats 2 --bodies 50 --random-repeats 1 --tissue-sizes 2000 --no-template");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("per Newton iterate:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("factorization"), std::string::npos);
   EXPECT_NE(r.output.find("spine chain"), std::string::npos);
   EXPECT_NE(r.output.find("soft-tissue block"), std::string::npos);
+}
+
+TEST(Cli, TemplateWritesAFolderThatReadsBack) {
+  const fs::path out = fs::temp_directory_path() / "torsomorph_cli_template";
+  fs::remove_all(out);
+  const CommandResult r = run("template --quiet --resolution coarse --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"template.json", "template.pvd", "tissue.vtu", "frontal.svg", "sagittal.svg", "bones/L5.vtp"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  const CommandResult bad = run("template --quiet --resolution ultra --out " + out.string() + "_bad");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_FALSE(fs::exists(out.string() + "_bad"));
+  fs::remove_all(out);
 }
 
 TEST(Cli, UnknownSubcommandIsAnError) {
