@@ -35,7 +35,7 @@ std::string template_svg(const TorsoTemplate& tpl, bool frontal) {
   if (tpl.tissue.skin.num_triangles() > 0) {
     const TriangleMesh& m = tpl.tissue.skin;
     for (int t = 0; t < m.num_triangles(); ++t) {
-      svg.polygon({project(m.corner(t, 0)), project(m.corner(t, 1)), project(m.corner(t, 2))}, "#f4cccc", 0.02);
+      svg.polygon({project(m.corner(t, 0)), project(m.corner(t, 1)), project(m.corner(t, 2))}, "#e8a0a0", 0.04);
     }
   }
   for (const auto& [depth, b] : order) {

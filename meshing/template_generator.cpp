@@ -472,6 +472,13 @@ void build_tissue(TorsoTemplate& tpl, const TemplateParameters& params, const Re
   std::vector<const TriangleMesh*> soup;
   for (const TemplateBone& b : tpl.bones) soup.push_back(&b.surface);
   for (const TissueRegion& r : tpl.tissue.regions) soup.push_back(&r.surface);
+  // The abdomen fills the front of the lumbar spine between rib cage and pelvis: an
+  // ellipsoid in front of L2 joins the wrap (it is tissue, not a bone).
+  const Landmark* l2 = tpl.landmark("L2.center");
+  const TriangleMesh abdomen =
+      ellipsoid(Pose{Eigen::Matrix3d::Identity(), l2->position + Vector3d(0.0, 0.0, 55.0 * s)},
+                Vector3d(100.0 * s, 85.0 * s, 55.0 * s), 2);
+  soup.push_back(&abdomen);
   // The envelope: everything wrapped at 15 mm (adult) of subcutaneous tissue and muscle.
   tpl.tissue.skin = alpha_wrap(soup, res.skin_alpha * s, 15.0 * s);
 
@@ -733,7 +740,7 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
     // The sacrum runs from S1 down and back, perpendicular to its endplate.
     const Vector3d down = -n_s1;
     const Vector3d ant = Rs * Vector3d(0.0, 0.0, 1.0);
-    std::vector<TriangleMesh> parts, pelvis_cores;
+    std::vector<TriangleMesh> parts;
     std::vector<Vector3d> pelvis_anchors;
     {
       std::vector<Vector3d> c, u;
@@ -746,15 +753,10 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
         b.push_back(0.5 * v5.depth * lerp(0.9, 0.4, t));
       }
       parts.push_back(sweep_tube(c, u, a, b, 12));
-      std::vector<Vector3d> cc, cu;
-      std::vector<double> ca, cb;
-      for (size_t j = 0; j < c.size(); j += 2) {
-        cc.push_back(c[j]);
-        cu.push_back(u[j]);
-        ca.push_back(a[j] - 2.0 * s);
-        cb.push_back(b[j] - 2.0 * s);
+      // The sacrum is anchored by points across its mid-section (a flat core made slivers).
+      for (size_t j = 0; j < c.size(); ++j) {
+        for (double f : {-0.6, 0.0, 0.6}) pelvis_anchors.push_back(c[j] + f * a[j] * u[j]);
       }
-      pelvis_cores.push_back(sweep_tube(cc, cu, ca, cb, res.core_sides));
     }
     Vector3d crest[2];
     for (int side = 0; side < 2; ++side) {
@@ -794,7 +796,6 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
     bone.frame.t = s1;
     bone.frame.R = Rs;
     bone.surface = bone_wrap(parts, res.bone_alpha * s * 1.5, 0.5 * s);
-    bone.cores = pelvis_cores;
     bone.anchors = pelvis_anchors;
     tpl.bones.push_back(std::move(bone));
     tpl.landmarks.push_back(landmark("pelvis.S1", "pelvis", s1, n_s1));
