@@ -4,14 +4,11 @@
 #include <stdexcept>
 
 #include "core/so3.h"
+#include "meshing/template_generator.h"
 
 namespace torsomorph {
 
-const std::vector<std::string>& vertebra_names() {
-  static const std::vector<std::string> names = {"T1", "T2", "T3", "T4",  "T5", "T6", "T7", "T8", "T9",
-                                                 "T10", "T11", "T12", "L1", "L2", "L3", "L4", "L5"};
-  return names;
-}
+const std::vector<std::string>& vertebra_names() { return template_vertebra_names(); }
 
 int SpineChain::index(const std::string& name) const {
   for (size_t i = 0; i < names.size(); ++i) {
