@@ -17,7 +17,8 @@ torsomorph_test(meshing_tests
           meshing/vtk_io_test.cpp
   DEPS torsomorph::meshing)
 torsomorph_test(experiments_tests
-  SOURCES experiments/cli_test.cpp experiments/output_dir_test.cpp experiments/soft_block_test.cpp
+  SOURCES experiments/case_file_test.cpp experiments/cli_test.cpp experiments/output_dir_test.cpp
+          experiments/soft_block_test.cpp
           experiments/spine_chain_test.cpp experiments/svg_test.cpp experiments/template_io_test.cpp
           experiments/torso_model_test.cpp
   DEPS torsomorph::experiments)

@@ -1,0 +1,288 @@
+#include "experiments/case_file.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/errors.h"
+#include "meshing/template_generator.h"
+
+namespace torsomorph {
+
+using nlohmann::json;
+
+int level_index(const std::string& name) {
+  const auto& names = template_vertebra_names();
+  const auto it = std::find(names.begin(), names.end(), name);
+  return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+}
+
+std::vector<std::string> CaseFile::levels() const {
+  std::vector<std::string> out;
+  for (const std::string& n : template_vertebra_names()) {
+    if (vertebrae.count(n)) out.push_back(n);
+  }
+  return out;
+}
+
+namespace {
+
+class Parser {
+ public:
+  explicit Parser(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
+    throw InputError(file_, path, problem);
+  }
+
+  static std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+  static std::string index(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+  const json& object(const json& j, const std::string& path) const {
+    if (!j.is_object()) fail(path, "must be an object");
+    return j;
+  }
+  /// Rejects keys outside `allowed` (typos would otherwise be silently ignored).
+  void only(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || it.key() == a;
+      if (!ok) fail(join(path, it.key()), "unknown key");
+    }
+  }
+  const json& required(const json& j, const std::string& key, const std::string& path) const {
+    if (!j.contains(key)) fail(join(path, key), "is required but missing");
+    return j.at(key);
+  }
+  double number(const json& j, const std::string& path) const {
+    if (!j.is_number()) fail(path, "must be a number");
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) fail(path, "must be a finite number");
+    return v;
+  }
+  std::string text(const json& j, const std::string& path) const {
+    if (!j.is_string()) fail(path, "must be a string");
+    return j.get<std::string>();
+  }
+  Pixel pixel(const json& j, const std::string& path) const {
+    if (!j.is_array() || j.size() != 2) fail(path, "must be a pixel [u, v]");
+    return {number(j[0], index(path, 0)), number(j[1], index(path, 1))};
+  }
+  std::array<Pixel, 2> pair(const json& j, const std::string& path, const char* what) const {
+    if (!j.is_array() || j.size() != 2) fail(path, std::string("must be two pixels [[u, v], [u, v]] (") + what + ")");
+    const std::array<Pixel, 2> p{pixel(j[0], index(path, 0)), pixel(j[1], index(path, 1))};
+    if ((p[0] - p[1]).norm() == 0.0) fail(index(path, 1), std::string("is identical to the first point: ") + what + " needs two distinct points");
+    return p;
+  }
+  std::string level(const json& j, const std::string& path) const {
+    const std::string n = text(j, path);
+    if (level_index(n) < 0) fail(path, "unknown vertebra '" + n + "' (levels are T1..T12, L1..L5)");
+    return n;
+  }
+
+  RadiographCalibration radiograph(const json& j, const std::string& path, bool frontal) const {
+    object(j, path);
+    const char* orientation_key = frontal ? "patient_left" : "patient_anterior";
+    only(j, path, {"mm_per_px", "ruler", orientation_key, "image"});
+    RadiographCalibration r;
+    const bool has_scale = j.contains("mm_per_px"), has_ruler = j.contains("ruler");
+    if (has_scale == has_ruler) {
+      fail(join(path, "mm_per_px"), has_scale ? "and ruler are both given: give exactly one scale"
+                                              : "is missing: give either mm_per_px or a ruler");
+    }
+    if (has_scale) {
+      r.mm_per_px = number(j["mm_per_px"], join(path, "mm_per_px"));
+      if (!(r.mm_per_px > 0.0)) fail(join(path, "mm_per_px"), "must be positive, got " + std::to_string(r.mm_per_px));
+    } else {
+      const std::string rp = join(path, "ruler");
+      const json& ruler = object(j["ruler"], rp);
+      only(ruler, rp, {"points", "length_mm"});
+      const std::array<Pixel, 2> pts = pair(required(ruler, "points", rp), join(rp, "points"), "ruler");
+      const double length = number(required(ruler, "length_mm", rp), join(rp, "length_mm"));
+      if (!(length > 0.0)) fail(join(rp, "length_mm"), "must be positive, got " + std::to_string(length));
+      r.mm_per_px = length / (pts[0] - pts[1]).norm();
+      r.from_ruler = true;
+    }
+    const std::string o = text(required(j, orientation_key, path), join(path, orientation_key));
+    if (o == "image_right") r.direction = 1;
+    else if (o == "image_left") r.direction = -1;
+    else fail(join(path, orientation_key), "must be \"image_right\" or \"image_left\", got \"" + o + "\"");
+    if (j.contains("image")) r.image = text(j["image"], join(path, "image"));
+    return r;
+  }
+
+  ViewAnnotation view(const json& j, const std::string& path) const {
+    object(j, path);
+    only(j, path, {"center", "endplate"});
+    ViewAnnotation v;
+    v.center = pixel(required(j, "center", path), join(path, "center"));
+    v.endplate = pair(required(j, "endplate", path), join(path, "endplate"), "the endplate line");
+    return v;
+  }
+
+  CaseFile parse(const json& root) const {
+    CaseFile c;
+    object(root, "");
+    only(root, "", {"format", "id", "subject", "radiographs", "vertebrae", "pelvis", "rib_cage_width", "curves", "measurements"});
+    const std::string format = text(required(root, "format", ""), "format");
+    if (format != "torsomorph-case/1") fail("format", "unknown format \"" + format + "\" (expected \"torsomorph-case/1\")");
+    if (root.contains("id")) c.id = text(root["id"], "id");
+    if (root.contains("subject")) {
+      const json& s = object(root["subject"], "subject");
+      only(s, "subject", {"sex", "age_years"});
+      if (s.contains("sex")) c.sex = text(s["sex"], "subject.sex");
+      if (s.contains("age_years")) {
+        c.age_years = number(s["age_years"], "subject.age_years");
+        if (*c.age_years <= 0.0) fail("subject.age_years", "must be positive");
+      }
+    }
+    const json& rad = object(required(root, "radiographs", ""), "radiographs");
+    only(rad, "radiographs", {"frontal", "sagittal"});
+    c.frontal = radiograph(required(rad, "frontal", "radiographs"), "radiographs.frontal", true);
+    if (rad.contains("sagittal")) c.sagittal = radiograph(rad["sagittal"], "radiographs.sagittal", false);
+
+    const json& vs = object(required(root, "vertebrae", ""), "vertebrae");
+    for (auto it = vs.begin(); it != vs.end(); ++it) {
+      const std::string path = "vertebrae." + it.key();
+      if (level_index(it.key()) < 0) fail(path, "unknown vertebra '" + it.key() + "' (levels are T1..T12, L1..L5)");
+      object(it.value(), path);
+      only(it.value(), path, {"frontal", "sagittal"});
+      VertebraAnnotation a;
+      if (it.value().contains("frontal")) a.frontal = view(it.value()["frontal"], path + ".frontal");
+      if (it.value().contains("sagittal")) {
+        if (!c.sagittal) fail(path + ".sagittal", "is annotated but radiographs.sagittal is missing");
+        a.sagittal = view(it.value()["sagittal"], path + ".sagittal");
+      }
+      c.vertebrae[it.key()] = a;
+    }
+    const std::vector<std::string> levels = c.levels();
+    int with_frontal = 0;
+    for (const std::string& l : levels) with_frontal += c.vertebrae[l].frontal.has_value();
+    if (with_frontal < 8) {
+      fail("vertebrae", "at least 8 vertebrae need a frontal annotation, found " + std::to_string(with_frontal));
+    }
+    for (const std::string& l : {levels.front(), levels.back()}) {
+      if (!c.vertebrae[l].frontal) fail("vertebrae." + l + ".frontal", "is required for the highest and lowest annotated levels");
+    }
+    // Superior is towards smaller v in both views: centres must run down the image.
+    for (const char* which : {"frontal", "sagittal"}) {
+      double last_v = -1e300;
+      std::string last;
+      for (const std::string& l : levels) {
+        const auto& a = c.vertebrae[l];
+        const std::optional<ViewAnnotation>& v = std::string(which) == "frontal" ? a.frontal : a.sagittal;
+        if (!v) continue;
+        if (v->center.y() <= last_v) {
+          fail("vertebrae." + l + "." + which + ".center",
+               "lies above " + last + " in the image (v = " + std::to_string(v->center.y()) +
+                   "): superior must be towards smaller v; check the image orientation or the level names");
+        }
+        last_v = v->center.y();
+        last = l;
+      }
+    }
+
+    if (root.contains("pelvis")) {
+      const json& p = object(root["pelvis"], "pelvis");
+      only(p, "pelvis", {"frontal", "sagittal"});
+      PelvisAnnotation pa;
+      if (p.contains("frontal")) {
+        const json& f = object(p["frontal"], "pelvis.frontal");
+        only(f, "pelvis.frontal", {"iliac_crests", "sacrum_center"});
+        if (f.contains("iliac_crests")) pa.iliac_crests = pair(f["iliac_crests"], "pelvis.frontal.iliac_crests", "the iliac crest line");
+        if (f.contains("sacrum_center")) pa.sacrum_frontal = pixel(f["sacrum_center"], "pelvis.frontal.sacrum_center");
+      }
+      if (p.contains("sagittal")) {
+        if (!c.sagittal) fail("pelvis.sagittal", "is annotated but radiographs.sagittal is missing");
+        const json& s = object(p["sagittal"], "pelvis.sagittal");
+        only(s, "pelvis.sagittal", {"sacrum_center"});
+        if (s.contains("sacrum_center")) pa.sacrum_sagittal = pixel(s["sacrum_center"], "pelvis.sagittal.sacrum_center");
+      }
+      c.pelvis = pa;
+    }
+    if (root.contains("rib_cage_width")) {
+      const json& r = object(root["rib_cage_width"], "rib_cage_width");
+      only(r, "rib_cage_width", {"level", "frontal"});
+      RibCageWidth w;
+      if (r.contains("level")) {
+        const double lv = number(r["level"], "rib_cage_width.level");
+        if (lv != std::round(lv) || lv < 1 || lv > 12) fail("rib_cage_width.level", "must be a rib level 1..12");
+        w.level = static_cast<int>(lv);
+      }
+      w.frontal = pair(required(r, "frontal", "rib_cage_width"), "rib_cage_width.frontal", "the chest wall points");
+      c.rib_cage_width = w;
+    }
+    if (root.contains("curves")) {
+      const json& cs = root["curves"];
+      if (!cs.is_array()) fail("curves", "must be an array");
+      for (size_t i = 0; i < cs.size(); ++i) {
+        const std::string path = index("curves", i);
+        const json& cj = object(cs[i], path);
+        only(cj, path, {"region", "cobb_deg", "upper_end", "lower_end", "apex", "neutral"});
+        CurveAnnotation cv;
+        cv.region = text(required(cj, "region", path), join(path, "region"));
+        if (cv.region != "proximal_thoracic" && cv.region != "main_thoracic" && cv.region != "thoracolumbar_lumbar") {
+          fail(join(path, "region"), "must be proximal_thoracic, main_thoracic or thoracolumbar_lumbar");
+        }
+        if (cj.contains("cobb_deg")) {
+          cv.cobb_deg = number(cj["cobb_deg"], join(path, "cobb_deg"));
+          if (*cv.cobb_deg < 0.0 || *cv.cobb_deg > 120.0) fail(join(path, "cobb_deg"), "must be between 0 and 120 degrees");
+        }
+        cv.upper_end = level(required(cj, "upper_end", path), join(path, "upper_end"));
+        cv.lower_end = level(required(cj, "lower_end", path), join(path, "lower_end"));
+        cv.apex = level(required(cj, "apex", path), join(path, "apex"));
+        const int u = level_index(cv.upper_end), l = level_index(cv.lower_end), a = level_index(cv.apex);
+        if (!(u < l)) fail(join(path, "lower_end"), "must be below upper_end");
+        if (a < u || a > l) fail(join(path, "apex"), "must lie between the end vertebrae");
+        cv.neutral = {cv.upper_end, cv.lower_end};
+        if (cj.contains("neutral")) {
+          const json& n = cj["neutral"];
+          if (!n.is_array() || n.size() != 2) fail(join(path, "neutral"), "must name two vertebrae [upper, lower]");
+          cv.neutral = {level(n[0], index(join(path, "neutral"), 0)), level(n[1], index(join(path, "neutral"), 1))};
+          if (!(level_index(cv.neutral[0]) <= a && a <= level_index(cv.neutral[1])) ||
+              level_index(cv.neutral[0]) == level_index(cv.neutral[1])) {
+            fail(join(path, "neutral"), "must be one vertebra above and one below the apex");
+          }
+        }
+        c.curves.push_back(cv);
+      }
+    }
+    if (root.contains("measurements")) {
+      const json& m = object(root["measurements"], "measurements");
+      for (auto it = m.begin(); it != m.end(); ++it) c.measurements[it.key()] = number(it.value(), "measurements." + it.key());
+    }
+    return c;
+  }
+
+ private:
+  std::string file_;
+};
+
+}  // namespace
+
+CaseFile parse_case(const std::string& text, const std::filesystem::path& name) {
+  Parser p(name.string());
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::exception& e) {  // syntax errors and number overflow (JSON has no infinity)
+    p.fail("", std::string("is not valid JSON (") + e.what() + ")");
+  }
+  CaseFile c = p.parse(root);
+  c.path = name;
+  return c;
+}
+
+CaseFile read_case(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string(), "", "cannot be read (no such file or no permission)");
+  std::stringstream s;
+  s << in.rdbuf();
+  return parse_case(s.str(), file);
+}
+
+}  // namespace torsomorph
