@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -10,6 +11,8 @@
 #include "core/errors.h"
 #include "experiments/bench.h"
 #include "experiments/demo.h"
+#include "experiments/fit.h"
+#include "experiments/synthetic_case.h"
 #include "experiments/template_io.h"
 #include "meshing/template_generator.h"
 
@@ -32,6 +35,28 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   demo_cmd->add_flag("--quiet", demo.quiet, "no progress output");
+
+  torsomorph::FitOptions fit;
+  std::string fit_case, fit_out = "out/fit", fit_template, fit_params;
+  bool no_tissue = false;
+  CLI::App* fit_cmd = app.add_subcommand("fit", "Fit the template torso to an annotated case and write the model, metrics and pictures");
+  fit_cmd->add_option("case", fit_case, "case file (torsomorph-case/1 JSON)")->required();
+  fit_cmd->add_option("--out", fit_out, "output folder (written atomically)")->capture_default_str();
+  fit_cmd->add_option("--template", fit_template, "custom template folder (default: the built-in template)");
+  fit_cmd->add_option("--resolution", fit.resolution, "resolution of the built-in template")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"coarse", "default", "fine"}));
+  fit_cmd->add_option("--params", fit_params, "JSON of weights, stiffness, materials and solver options (see 'torsomorph params')");
+  fit_cmd->add_flag("--no-soft-tissue", no_tissue, "bones and joints only (costal cartilage as joints)");
+  fit_cmd->add_flag("--quiet", fit.quiet, "no progress output");
+  CLI::App* params_cmd = app.add_subcommand("params", "Print the default fit parameters as JSON");
+
+  std::string example_kind, example_out;
+  CLI::App* example_cmd = app.add_subcommand("example-case", "Write one of the bundled synthetic example cases");
+  example_cmd->add_option("kind", example_kind, "rt_ll | thoracic_partial | frontal_only")
+      ->required()
+      ->check(CLI::IsMember({"rt_ll", "thoracic_partial", "frontal_only"}));
+  example_cmd->add_option("--out", example_out, "case file to write")->required();
 
   torsomorph::TemplateParameters tparams;
   std::string template_out = "out/template";
@@ -78,6 +103,23 @@ int main(int argc, char** argv) {
   }
   try {
     if (*demo_cmd) return torsomorph::run_demo(demo_out, demo);
+    if (*fit_cmd) {
+      fit.case_file = fit_case;
+      fit.out = fit_out;
+      if (!fit_template.empty()) fit.template_dir = fit_template;
+      if (!fit_params.empty()) fit.params = torsomorph::read_fit_params(fit_params);
+      fit.soft_tissue = !no_tissue;
+      return torsomorph::run_fit(fit);
+    }
+    if (*example_cmd) {
+      const torsomorph::TorsoTemplate tpl = torsomorph::generate_template(torsomorph::TemplateParameters{}, false);
+      std::ofstream(example_out) << torsomorph::synthetic_case(tpl, torsomorph::example_spec(example_kind)).dump(1) << "\n";
+      return 0;
+    }
+    if (*params_cmd) {
+      std::printf("%s\n", torsomorph::to_json(torsomorph::FitParams{}).dump(2).c_str());
+      return 0;
+    }
     if (*template_cmd) {
       const torsomorph::TorsoTemplate tpl = torsomorph::generate_template(tparams, true, [&](const std::string& phase) {
         if (!template_quiet) std::fprintf(stderr, "template: %s\n", phase.c_str());

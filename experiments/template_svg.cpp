@@ -17,14 +17,21 @@ std::string colour(const std::string& kind) {
 }
 }  // namespace
 
-std::string template_svg(const TorsoTemplate& tpl, bool frontal) {
+Eigen::Vector2d svg_projection(const Eigen::Vector3d& p, bool frontal) {
   // Seen from the front the patient's left (+x) is on the image right; seen from the left,
   // anterior (+z) is on the image left.
-  auto project = [&](const Eigen::Vector3d& p) {
-    return frontal ? Eigen::Vector2d(p.x(), p.y()) : Eigen::Vector2d(-p.z(), p.y());
-  };
+  return frontal ? Eigen::Vector2d(p.x(), p.y()) : Eigen::Vector2d(-p.z(), p.y());
+}
+
+std::string template_svg(const TorsoTemplate& tpl, bool frontal) {
   SvgCanvas svg;
   svg.title(frontal ? "template, frontal view (patient's left on the right)" : "template, sagittal view (anterior on the left)");
+  draw_template(svg, tpl, frontal);
+  return svg.str(20.0, 2.0);
+}
+
+void draw_template(SvgCanvas& svg, const TorsoTemplate& tpl, bool frontal) {
+  auto project = [&](const Eigen::Vector3d& p) { return svg_projection(p, frontal); };
   // Painter's order: far bones first (frontal: most posterior first; sagittal: right side first).
   std::vector<std::pair<double, int>> order;
   for (size_t b = 0; b < tpl.bones.size(); ++b) {
@@ -58,7 +65,6 @@ std::string template_svg(const TorsoTemplate& tpl, bool frontal) {
       svg.circle(project(l.position), 1.5, "#000000");
     }
   }
-  return svg.str(20.0, 2.0);
 }
 
 }  // namespace torsomorph

@@ -13,4 +13,10 @@ namespace torsomorph {
 /// on the image left), triangles filled per bone kind, with the skin outline if present.
 std::string template_svg(const TorsoTemplate& tpl, bool frontal);
 
+class SvgCanvas;
+/// Draws the template's bones (and skin, cartilage, landmark dots) into a canvas.
+void draw_template(SvgCanvas& svg, const TorsoTemplate& tpl, bool frontal);
+/// The projection used by the drawings: frontal (x, y); sagittal (-z, y).
+Eigen::Vector2d svg_projection(const Eigen::Vector3d& p, bool frontal);
+
 }  // namespace torsomorph

@@ -1,0 +1,390 @@
+#include "experiments/fit.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+#include "core/errors.h"
+#include "core/so3.h"
+#include "coupling/newton_solver.h"
+#include "experiments/case_file.h"
+#include "experiments/metrics.h"
+#include "experiments/model_output.h"
+#include "experiments/output_dir.h"
+#include "experiments/solver_json.h"
+#include "experiments/svg.h"
+#include "experiments/targets.h"
+#include "experiments/template_io.h"
+#include "experiments/template_scaling.h"
+#include "experiments/template_svg.h"
+#include "experiments/torso_model.h"
+#include "meshing/template_generator.h"
+
+namespace torsomorph {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kM = 1e-3;  // metres per millimetre
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::string fixed(double v, int d = 1) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", d, v);
+  return b;
+}
+
+// The pose of every bone of `tpl` (rest, mm) moved to configuration q, as a template copy
+// whose surfaces and landmarks are where the fit put them.
+TorsoTemplate moved_template(const TorsoTemplate& tpl, const Configuration& q) {
+  TorsoTemplate t = tpl;
+  for (size_t b = 0; b < t.bones.size(); ++b) {
+    Pose now = q.body(static_cast<int>(b));
+    now.t /= kM;
+    const Pose move = now * tpl.bones[b].frame.inverse();
+    TemplateBone& bone = t.bones[b];
+    bone.frame = now;
+    for (int i = 0; i < bone.surface.num_vertices(); ++i) bone.surface.vertices.col(i) = move.apply(bone.surface.vertices.col(i));
+  }
+  t.landmarks = moved_landmarks(tpl, q);
+  t.tissue.skin = TriangleMesh{};
+  t.tissue.regions.clear();
+  return t;
+}
+
+}  // namespace
+
+int run_fit(const FitOptions& o) {
+  const auto t_start = Clock::now();
+  auto say = [&](const std::string& s) {
+    if (!o.quiet) std::fprintf(stderr, "fit: %s\n", s.c_str());
+  };
+  // ---- Input (errors here leave nothing behind) -----------------------------------------
+  const CaseFile cs = read_case(o.case_file);
+  const Targets tg = build_targets(cs);
+  json timing;
+  auto t0 = Clock::now();
+  TorsoTemplate base;
+  if (o.template_dir) {
+    base = read_template(*o.template_dir);
+  } else {
+    TemplateParameters tp;
+    tp.resolution = o.resolution;
+    base = generate_template(tp, o.soft_tissue, [&](const std::string& phase) { say("template: " + phase); });
+  }
+  timing["template_s"] = since(t0);
+  if (base.tissue.materials.size() >= 2) {
+    base.tissue.materials[0] = {"soft_tissue", o.params.soft_tissue_youngs_modulus, o.params.soft_tissue_poisson_ratio};
+    base.tissue.materials[1] = {"costal_cartilage", o.params.cartilage_youngs_modulus, o.params.cartilage_poisson_ratio};
+  }
+  std::vector<std::string> assumptions = tg.assumptions;
+
+  // ---- Global scale (section 3.1) and placement ------------------------------------------
+  t0 = Clock::now();
+  const std::vector<std::string> levels = cs.levels();
+  auto template_centre = [&](const std::string& l) { return base.landmark(l + ".center")->position; };
+  double s_long = 1.0;
+  {
+    // T1-L5 distance, or the span of the highest and lowest frontal levels; projected like
+    // the target (frontal only when a sagittal position is missing).
+    std::string top = "T1", bottom = "L5";
+    if (!tg.t1_l5_length_mm) {
+      top = levels.front();
+      bottom = levels.back();
+    }
+    const VertebraTarget &a = tg.vertebrae.at(top), &b = tg.vertebrae.at(bottom);
+    const bool three_d = a.sagittal && b.sagittal;
+    Eigen::Vector3d dt = a.position - b.position, dm = template_centre(top) - template_centre(bottom);
+    if (!three_d) dt.z() = dm.z() = 0.0;
+    s_long = dt.norm() / dm.norm();
+  }
+  double s_trans = s_long;
+  if (tg.rib_cage_width_mm) s_trans = *tg.rib_cage_width_mm / template_rib_cage_width(base, tg.rib_cage_level);
+  const Eigen::Vector3d scale(s_trans, s_long, s_long);
+  // L5 (or the lowest annotated vertebra) on its target; unknown depth keeps the template's.
+  const std::string anchor = tg.vertebrae.count("L5") && tg.vertebrae.at("L5").frontal ? "L5" : levels.back();
+  if (anchor != "L5") assumptions.push_back("L5 is not annotated: the template is placed by " + anchor);
+  const Eigen::Vector3d scaled_anchor = scale.cwiseProduct(template_centre(anchor));
+  Eigen::Vector3d offset = tg.vertebrae.at(anchor).position - scaled_anchor;
+  if (!tg.vertebrae.at(anchor).sagittal) offset.z() = 0.0;
+  const TorsoTemplate placed = scaled_template(base, scale, offset);
+  TorsoModel model(placed, {.soft_tissue = o.soft_tissue, .joint_stiffness_scale = o.params.joint_stiffness_scale});
+  timing["model_s"] = since(t0);
+
+  // ---- Target springs (section 3.2) ------------------------------------------------------
+  std::set<int> apex, neighbour;
+  for (const TargetCurve& c : tg.curves) {
+    if (c.cobb_deg < o.params.apex_min_cobb_deg) continue;
+    const int a = level_index(c.apex);
+    apex.insert(a);
+    neighbour.insert(a - 1);
+    neighbour.insert(a + 1);
+  }
+  json target_list = json::array();
+  std::vector<std::string> target_names;
+  for (const auto& [level, v] : tg.vertebrae) {
+    const int bone = model.bone(level);
+    const int li = level_index(level);
+    WeightRow w = apex.count(li) ? o.params.apex
+                  : neighbour.count(li) ? o.params.apex_neighbour
+                  : li <= 5 ? o.params.upper_thoracic
+                            : o.params.other;
+    const Landmark* up = placed.landmark(level + ".upper_endplate");
+    double phi = v.frontal_tilt_deg, psi = v.sagittal_tilt_deg;
+    Eigen::Vector3d x = v.position;
+    if (!v.frontal) {
+      w.translation.x() = 0.0;
+      w.rotation.z() = 0.0;
+      phi = frontal_tilt_deg(up->normal);
+      x.x() = placed.landmark(level + ".center")->position.x();
+    }
+    if (!v.sagittal) {
+      w.translation.z() = 0.0;
+      w.rotation.x() = 0.0;
+      psi = sagittal_tilt_deg(up->normal);
+      x.z() = placed.landmark(level + ".center")->position.z();
+    }
+    Pose target;
+    target.R = orientation_from(endplate_normal(phi, psi), v.axial_rotation_deg);
+    target.t = kM * x;
+    model.targets().add(level, Frame{bone, Pose{}}, target, TargetWeights{w.translation, w.rotation});
+    target_names.push_back(level);
+  }
+  if (tg.pelvis.s1 || tg.pelvis.lateral_rotation_deg) {
+    const int pelvis = model.bone("pelvis");
+    const Pose& rest = model.rest().body(pelvis);
+    // A frame on the pelvis with world axes at rest, so that the weights act along the
+    // body's anatomical axes (lateral rotation about the anteroposterior axis).
+    Frame f{pelvis, Pose{rest.R.transpose(), Eigen::Vector3d::Zero()}};
+    WeightRow w = o.params.pelvis;
+    Pose target{Eigen::Matrix3d::Identity(), rest.t};
+    if (tg.pelvis.s1) {
+      Eigen::Vector3d s1 = *tg.pelvis.s1;
+      if (!tg.pelvis.s1_sagittal) {
+        s1.z() = placed.landmark("pelvis.S1")->position.z();
+        w.translation.z() = 0.0;
+      }
+      target.t = kM * s1;
+    } else {
+      w.translation.setZero();
+    }
+    if (tg.pelvis.lateral_rotation_deg) {
+      const Eigen::Vector3d d = placed.landmark("pelvis.iliac_crest_left")->position - placed.landmark("pelvis.iliac_crest_right")->position;
+      const double now = std::atan2(d.y(), d.x()) / kDeg;
+      target.R = exp_so3(Eigen::Vector3d(0.0, 0.0, (*tg.pelvis.lateral_rotation_deg - now) * kDeg));
+    } else {
+      w.rotation.setZero();
+    }
+    model.targets().add("pelvis", f, target, TargetWeights{w.translation, w.rotation});
+    target_names.push_back("pelvis");
+  }
+
+  // ---- Solve (section 3.4) ---------------------------------------------------------------
+  NewtonOptions solver = o.params.solver;
+  if (!o.quiet) {
+    solver.on_iteration = [](const NewtonIteration& it) {
+      std::fprintf(stderr, "\rfit: newton %3d  E = %.6e J  |g| = %.3e  step %.3g   ", it.iteration, it.energy,
+                   it.gradient_norm, it.step);
+    };
+  }
+  Configuration q = model.rest();
+  say("solving " + std::to_string(q.layout().size()) + " unknowns" +
+      (model.tissue() ? " (" + std::to_string(model.tissue()->elasticity().num_elements()) + " tetrahedra)" : " (no soft tissue)"));
+  const NewtonReport report = newton_solve(model.energies(), q, solver);
+  if (!o.quiet) std::fprintf(stderr, "\n");
+  timing["solve_s"] = report.time_total;
+
+  // ---- Metrics ---------------------------------------------------------------------------
+  t0 = Clock::now();
+  const std::vector<Landmark> landmarks = moved_landmarks(placed, q);
+  const json metrics = compute_metrics(landmarks);
+  json targets_json = json::array();
+  for (int i = 0; i < model.targets().size(); ++i) {
+    const Vector6d r = model.targets().residual(q, i);
+    const TargetWeights w = model.targets().weights(i);
+    targets_json.push_back({{"name", model.targets().element(i).name},
+                            {"translation_error_mm", r.head<3>().norm() / kM},
+                            {"rotation_error_deg", r.tail<3>().norm() / kDeg},
+                            {"weights", {{"translation_N_per_m", {w.translation.x(), w.translation.y(), w.translation.z()}},
+                                         {"rotation_Nm_per_rad", {w.rotation.x(), w.rotation.y(), w.rotation.z()}}}}});
+  }
+  json curves = json::array();
+  for (const TargetCurve& c : tg.curves) {
+    curves.push_back({{"region", c.region}, {"upper_end", c.upper_end}, {"lower_end", c.lower_end}, {"apex", c.apex},
+                      {"neutral", {c.neutral_upper, c.neutral_lower}}, {"cobb_deg", c.cobb_deg},
+                      {"convex_side", c.convex_side > 0 ? "left" : (c.convex_side < 0 ? "right" : "none")},
+                      {"source", c.detected ? "detected" : "annotated"},
+                      {"apical_axial_rotation_deg", kApicalRotationPerCobb * c.cobb_deg * c.convex_side}});
+  }
+  json comparison = json::object();
+  for (const auto& [name, measured] : cs.measurements) {
+    if (!metrics.contains(name) || !metrics[name].is_number()) continue;
+    const double model_value = metrics[name];
+    comparison[name] = {{"model", model_value}, {"measured", measured}, {"error", model_value - measured},
+                        {"abs_error", std::abs(model_value - measured)}};
+  }
+  json out_json;
+  out_json["format"] = "torsomorph-fit/1";
+  out_json["case"] = {{"file", fs::absolute(o.case_file).string()}, {"id", cs.id}};
+  json flat = metrics;
+  flat.erase("curves");
+  out_json["metrics"] = flat;
+  out_json["model_curves"] = metrics["curves"];
+  out_json["case_curves"] = curves;
+  out_json["comparison"] = comparison;
+  out_json["targets"] = targets_json;
+  out_json["scales"] = {{"transversal", s_trans}, {"longitudinal", s_long}, {"sagittal", s_long},
+                        {"placement_offset_mm", {offset.x(), offset.y(), offset.z()}}, {"placed_by", anchor}};
+  out_json["sagittal_alignment"] = {{"offset_mm", tg.sagittal_offset_mm}, {"rms_mm", tg.sagittal_rms_mm}};
+  out_json["model"] = {{"soft_tissue", model.tissue() != nullptr},
+                       {"template", o.template_dir ? fs::absolute(*o.template_dir).string() : std::string("built-in ") + o.resolution},
+                       {"bones", placed.bones.size()}, {"joints", model.joints().size()},
+                       {"tetrahedra", model.tissue() ? model.tissue()->elasticity().num_elements() : 0}};
+  out_json["assumptions"] = assumptions;
+  out_json["warnings"] = tg.warnings;
+  out_json["params"] = to_json(o.params);
+  out_json["solver"] = to_json(report);
+
+  // ---- Outputs ---------------------------------------------------------------------------
+  const fs::path dest = report.converged ? o.out : fs::path(o.out.string() + ".not-converged");
+  OutputDir dir(dest);
+  std::vector<TriangleMesh> rest_surfaces;
+  std::vector<Pose> rest_poses;
+  for (const TemplateBone& b : placed.bones) {
+    TriangleMesh m = b.surface;
+    m.vertices *= kM;
+    rest_surfaces.push_back(m);
+    rest_poses.push_back(Pose{b.frame.R, kM * b.frame.t});
+  }
+  PolyData bones = bones_polydata(rest_surfaces, rest_poses, q);
+  write_vtp(dir.file("bones.vtp"), bones);
+  std::vector<PvdEntry> pvd = {{"bones.vtp", 0.0, 0, "bones"}};
+  if (model.tissue()) {
+    write_vtu(dir.file("tissue.vtu"), tissue_grid(*model.tissue(), q));
+    pvd.push_back({"tissue.vtu", 0.0, 1, "tissue"});
+  }
+  {
+    // Targets: one line per spring from the fitted frame to its target, and both points.
+    PolyData d;
+    const int n = model.targets().size();
+    d.points.resize(3, 2 * n);
+    d.lines.resize(2, n);
+    Eigen::Matrix3Xd axis_y(3, 2 * n);
+    Eigen::VectorXd kind(2 * n), terr(n), rerr(n);
+    for (int i = 0; i < n; ++i) {
+      const auto& e = model.targets().element(i);
+      const Pose fitted = body_pose(q, e.a.body) * e.a.X_BF;
+      const Pose target = e.b.X_BF;
+      d.points.col(2 * i) = target.t / kM;
+      d.points.col(2 * i + 1) = fitted.t / kM;
+      axis_y.col(2 * i) = target.R.col(1);
+      axis_y.col(2 * i + 1) = fitted.R.col(1);
+      kind(2 * i) = 0;
+      kind(2 * i + 1) = 1;
+      d.lines.col(i) = Eigen::Vector2i(2 * i, 2 * i + 1);
+      const Vector6d r = model.targets().residual(q, i);
+      terr(i) = r.head<3>().norm() / kM;
+      rerr(i) = r.tail<3>().norm() / kDeg;
+    }
+    d.point_data = {DataField::scalar("fitted", kind, true), DataField::vectors("superior_axis", axis_y)};
+    d.cell_data = {DataField::scalar("translation_error_mm", terr), DataField::scalar("rotation_error_deg", rerr)};
+    write_vtp(dir.file("targets.vtp"), d);
+    pvd.push_back({"targets.vtp", 0.0, 2, "targets"});
+  }
+  {
+    PolyData d;
+    const int n = model.joints().size();
+    d.points.resize(3, n);
+    d.vertex_cells = true;
+    Eigen::VectorXd energy(n), trans(n), rot(n);
+    for (int i = 0; i < n; ++i) {
+      d.points.col(i) = world_pose(q, model.joints().element(i).a).t / kM;
+      energy(i) = model.joints().element_energy(q, i);
+      const Vector6d r = model.joints().residual(q, i);
+      trans(i) = r.head<3>().norm() / kM;
+      rot(i) = r.tail<3>().norm() / kDeg;
+    }
+    d.point_data = {DataField::scalar("energy_J", energy), DataField::scalar("translation_mm", trans),
+                    DataField::scalar("rotation_deg", rot)};
+    d.cell_data = {DataField::scalar("energy_J", energy)};
+    write_vtp(dir.file("joints.vtp"), d);
+    pvd.push_back({"joints.vtp", 0.0, 3, "joints"});
+  }
+  write_pvd(dir.file("model.pvd"), pvd);
+  dir.write("convergence.csv", convergence_csv(report));
+
+  // Pictures: the fitted bones with the annotated centres (red) and target frames (green).
+  const TorsoTemplate moved = moved_template(placed, q);
+  for (bool frontal : {true, false}) {
+    SvgCanvas svg;
+    svg.title(std::string(frontal ? "frontal" : "sagittal") + " view of the fit: bones, targets (green), annotated centres (red)" +
+              (report.converged ? "" : " - NOT CONVERGED"));
+    draw_template(svg, moved, frontal);
+    for (const auto& [level, v] : tg.vertebrae) {
+      if (frontal ? !v.frontal : !v.sagittal) continue;
+      const Eigen::Vector2d c = svg_projection(v.position, frontal);
+      svg.circle(c, 2.0, "#d7191c");
+      const Eigen::Vector3d axis = v.R.col(frontal ? 0 : 2);
+      svg.polyline({svg_projection(v.position - 20.0 * axis, frontal), svg_projection(v.position + 20.0 * axis, frontal)}, "#1a9641", 1.0);
+    }
+    dir.write(frontal ? "frontal.svg" : "sagittal.svg", svg.str(20.0, 2.0));
+  }
+  timing["metrics_and_output_s"] = since(t0);
+  timing["total_s"] = since(t_start);
+  out_json["timing"] = timing;
+  dir.write("metrics.json", out_json.dump(2) + "\n");
+
+  // report.md
+  std::ostringstream md;
+  md << "# torsomorph fit" << (cs.id.empty() ? "" : " of " + cs.id) << "\n\n";
+  md << (report.converged ? "Converged" : "**Did not converge**") << " (" << report.status << ") after " << report.iterations
+     << " Newton iterations in " << fixed(report.time_total, 2) << " s; "
+     << (model.tissue() ? std::to_string(model.tissue()->elasticity().num_elements()) + " tetrahedra of soft tissue" : "no soft tissue")
+     << ".\n\nScales: transversal " << fixed(s_trans, 3) << ", longitudinal and sagittal " << fixed(s_long, 3) << ".\n\n";
+  if (!comparison.empty()) {
+    md << "| metric | model | measured | error |\n|---|---|---|---|\n";
+    for (auto it = comparison.begin(); it != comparison.end(); ++it) {
+      md << "| " << it.key() << " | " << fixed(it.value()["model"]) << " | " << fixed(it.value()["measured"]) << " | "
+         << fixed(it.value()["error"]) << " |\n";
+    }
+    md << "\n";
+  }
+  md << "## Model metrics\n\n| metric | value |\n|---|---|\n";
+  for (auto it = flat.begin(); it != flat.end(); ++it) {
+    if (it.value().is_number()) md << "| " << it.key() << " | " << fixed(it.value()) << " |\n";
+  }
+  md << "\n## Curves of the case\n\n";
+  for (const json& c : curves) {
+    md << "- " << c["region"].get<std::string>() << ": " << c["upper_end"].get<std::string>() << " to "
+       << c["lower_end"].get<std::string>() << ", apex " << c["apex"].get<std::string>() << ", Cobb " << fixed(c["cobb_deg"])
+       << " deg, convex " << c["convex_side"].get<std::string>() << " (" << c["source"].get<std::string>() << ")\n";
+  }
+  md << "\n## Assumptions\n\n";
+  for (const std::string& a : assumptions) md << "- " << a << "\n";
+  if (!tg.warnings.empty()) {
+    md << "\n## Warnings\n\n";
+    for (const std::string& w : tg.warnings) md << "- " << w << "\n";
+  }
+  dir.write("report.md", md.str());
+  dir.commit();
+
+  if (!o.quiet) {
+    std::printf("fit: %s after %d Newton iterations (%.2f s in all); results in %s\n", report.status.c_str(), report.iterations,
+                since(t_start), dest.string().c_str());
+  }
+  if (!report.converged) {
+    std::fprintf(stderr, "torsomorph fit: the solve did not converge (%s); partial result in %s\n", report.status.c_str(),
+                 dest.string().c_str());
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace torsomorph
