@@ -17,7 +17,7 @@ torsomorph_test(meshing_tests
           meshing/vtk_io_test.cpp
   DEPS torsomorph::meshing)
 torsomorph_test(experiments_tests
-  SOURCES experiments/case_file_test.cpp experiments/cli_test.cpp experiments/curves_test.cpp experiments/output_dir_test.cpp
+  SOURCES experiments/case_file_test.cpp experiments/cli_test.cpp experiments/curves_test.cpp experiments/fit_test.cpp experiments/output_dir_test.cpp
           experiments/soft_block_test.cpp
           experiments/spine_chain_test.cpp experiments/svg_test.cpp experiments/template_io_test.cpp
           experiments/targets_test.cpp experiments/torso_model_test.cpp
@@ -25,4 +25,5 @@ torsomorph_test(experiments_tests
 target_compile_definitions(experiments_tests PRIVATE TORSOMORPH_EXE="$<TARGET_FILE:torsomorph>")
 add_dependencies(experiments_tests torsomorph)
 target_include_directories(core_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/..")
-target_compile_definitions(experiments_tests PRIVATE TORSOMORPH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_definitions(experiments_tests PRIVATE TORSOMORPH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+                                                   TORSOMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

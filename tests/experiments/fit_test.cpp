@@ -1,0 +1,162 @@
+// End-to-end tests of `torsomorph fit` on the bundled examples.
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "meshing/vtk_io.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("torsomorph_fit_test_" + std::to_string(::getpid()) + ".log");
+  const int status = std::system((std::string(TORSOMORPH_EXE) + " " + args + " > " + log.string() + " 2>&1").c_str());
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  fs::remove(log);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+fs::path example(const std::string& name) { return fs::path(TORSOMORPH_SOURCE_DIR) / "examples" / (name + ".json"); }
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("torsomorph_fit_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::remove_all(p.string() + ".not-converged");
+  return p;
+}
+
+// The fitted model reproduces the annotated spine: every measured metric within a few
+// degrees or millimetres.
+void expect_reproduces_measurements(const json& m) {
+  ASSERT_TRUE(m["solver"]["converged"].get<bool>());
+  ASSERT_FALSE(m["comparison"].empty());
+  for (auto it = m["comparison"].begin(); it != m["comparison"].end(); ++it) {
+    const double tol = 3.0;  // degrees or millimetres
+    EXPECT_LT(it.value()["abs_error"].get<double>(), tol) << it.key();
+  }
+}
+
+TEST(Fit, RightThoracicLeftLumbarWithSoftTissueReproducesTheSpineAndWritesReadableOutputs) {
+  const fs::path out = fresh("rtll");
+  const Result r = run("fit " + example("rt_ll").string() + " --quiet --resolution coarse --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"model.pvd", "bones.vtp", "tissue.vtu", "targets.vtp", "joints.vtp", "metrics.json", "report.md",
+                        "frontal.svg", "sagittal.svg", "convergence.csv"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  const json m = read_json(out / "metrics.json");
+  expect_reproduces_measurements(m);
+  for (const char* k : {"MT_Cobb_deg", "TLL_Cobb_deg", "AVT_thorax_mm", "AVT_lumbar_mm", "TK_deg", "LL_deg", "PLR_deg"}) {
+    EXPECT_TRUE(m["metrics"].contains(k)) << k;
+  }
+  EXPECT_TRUE(m["model"]["soft_tissue"].get<bool>());
+  const torsomorph::TetGrid t = torsomorph::read_vtu(out / "tissue.vtu");
+  EXPECT_EQ(t.tets.cols(), m["model"]["tetrahedra"].get<int>());
+  for (const char* f : {"region", "strain_energy_density", "J"}) EXPECT_NE(t.cell_field(f), nullptr) << f;
+  EXPECT_NE(t.point_field("displacement"), nullptr);
+  EXPECT_GT(t.cell_field("J")->values.minCoeff(), 0.0) << "no inverted tissue";
+  const torsomorph::PolyData b = torsomorph::read_vtp(out / "bones.vtp");
+  EXPECT_NE(b.cell_field("bone_id"), nullptr);
+  EXPECT_EQ(b.cell_field("bone_id")->values.maxCoeff(), 42.0);
+  const torsomorph::PolyData tg = torsomorph::read_vtp(out / "targets.vtp");
+  EXPECT_EQ(tg.lines.cols(), static_cast<int>(m["targets"].size()));
+  fs::remove_all(out);
+}
+
+TEST(Fit, MissingSagittalVerticesAndDetectedCurvesWithoutSoftTissue) {
+  const fs::path out = fresh("partial");
+  const Result r = run("fit " + example("thoracic_partial").string() + " --quiet --no-soft-tissue --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json m = read_json(out / "metrics.json");
+  expect_reproduces_measurements(m);
+  EXPECT_FALSE(m["model"]["soft_tissue"].get<bool>());
+  EXPECT_FALSE(fs::exists(out / "tissue.vtu"));
+  bool detected = false;
+  for (const json& c : m["case_curves"]) detected = detected || c["source"] == "detected";
+  EXPECT_TRUE(detected);
+  std::string assumptions = m["assumptions"].dump();
+  EXPECT_NE(assumptions.find("T2: no sagittal annotation"), std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST(Fit, FrontalOnlyCaseTakesTheSagittalProfileFromTheTemplate) {
+  const fs::path out = fresh("frontal");
+  const Result r = run("fit " + example("frontal_only").string() + " --quiet --resolution coarse --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json m = read_json(out / "metrics.json");
+  expect_reproduces_measurements(m);
+  EXPECT_NE(m["assumptions"].dump().find("no sagittal radiograph"), std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST(Fit, BadCasesExitTwoAndLeaveNothing) {
+  const fs::path dir = fresh("bad_cases");
+  fs::create_directories(dir);
+  json c = read_json(example("rt_ll"));
+  c["vertebrae"]["T7"]["frontal"]["endplate"][1] = c["vertebrae"]["T7"]["frontal"]["endplate"][0];
+  std::ofstream(dir / "case.json") << c.dump();
+  const fs::path out = dir / "out";
+  Result r = run("fit " + (dir / "case.json").string() + " --quiet --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("vertebrae.T7.frontal.endplate[1]"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  r = run("fit " + (dir / "missing.json").string() + " --quiet --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  std::ofstream(dir / "params.json") << R"({"weights": {"apex": {"rotation_Nm_per_rad": [1, 2]}}})";
+  r = run("fit " + example("rt_ll").string() + " --quiet --params " + (dir / "params.json").string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("weights.apex.rotation_Nm_per_rad: must be three numbers"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+TEST(Fit, ASolveThatDoesNotConvergeExitsThreeUnderAnHonestName) {
+  const fs::path dir = fresh("nc");
+  fs::create_directories(dir);
+  std::ofstream(dir / "params.json") << R"({"solver": {"max_iterations": 1}})";
+  const fs::path out = dir / "out";
+  const Result r = run("fit " + example("rt_ll").string() + " --quiet --no-soft-tissue --params " +
+                       (dir / "params.json").string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(fs::exists(out.string() + ".not-converged/metrics.json"));
+  fs::remove_all(dir);
+}
+
+TEST(Fit, ParamsPrintsTheFullDefaultThatFitAcceptsBack) {
+  const fs::path dir = fresh("params");
+  fs::create_directories(dir);
+  const Result p = run("params");
+  ASSERT_EQ(p.code, 0);
+  std::ofstream(dir / "params.json") << p.output;
+  const json j = json::parse(p.output);
+  EXPECT_EQ(j["weights"]["apex"]["rotation_Nm_per_rad"][0].get<double>(), 1e12);
+  const Result r = run("fit " + example("rt_ll").string() + " --quiet --no-soft-tissue --params " + (dir / "params.json").string() +
+                       " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  fs::remove_all(dir);
+}
+
+}  // namespace
