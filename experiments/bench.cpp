@@ -1,10 +1,15 @@
 #include "experiments/bench.h"
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 #include <cstdio>
 #include <string>
 
 #include "coupling/newton_solver.h"
+#include "experiments/fit.h"
 #include "experiments/random_system.h"
 #include "experiments/soft_block.h"
 #include "experiments/torso_model.h"
@@ -58,6 +63,34 @@ void print(std::ostream& out, const std::string& title, const Totals& t) {
 }  // namespace
 
 void run_bench(const BenchOptions& options, std::ostream& out) {
+  if (!options.fit_case.empty()) {
+    // The whole fit, as `torsomorph fit` runs it, with the phases from its metrics.json.
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "torsomorph_bench_fit";
+    std::filesystem::remove_all(dir);
+    FitOptions fo;
+    fo.case_file = options.fit_case;
+    fo.out = dir;
+    fo.quiet = true;
+    for (bool tissue : {true, false}) {
+      fo.soft_tissue = tissue;
+      const auto t0 = std::chrono::steady_clock::now();
+      const int code = run_fit(fo);
+      const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::ifstream in(dir / "metrics.json");
+      const nlohmann::json m = nlohmann::json::parse(in);
+      char line[400];
+      std::snprintf(line, sizeof line,
+                    "fit of %s (%s, %d tetrahedra): %.2f s = template %.2f + model %.2f + solve %.2f (%d Newton steps, "
+                    "factorization %.2f) + metrics and output %.2f s; exit %d\n",
+                    options.fit_case.c_str(), tissue ? "soft tissue" : "no soft tissue", m["model"]["tetrahedra"].get<int>(), total,
+                    m["timing"]["template_s"].get<double>(), m["timing"]["model_s"].get<double>(), m["timing"]["solve_s"].get<double>(),
+                    m["solver"]["iterations"].get<int>(), m["solver"]["time_s"]["factorization"].get<double>(),
+                    m["timing"]["metrics_and_output_s"].get<double>(), code);
+      out << line;
+      std::filesystem::remove_all(dir);
+    }
+    out.flush();
+  }
   if (options.template_generation) {
     out << "template generation (built-in torso, skeleton + skin + TetGen tissue):\n";
     for (const char* res : {"coarse", "default", "fine"}) {

@@ -16,6 +16,8 @@ struct BenchOptions {
   bool chain = true;
   bool random = true;
   bool template_generation = true;  ///< time the built-in template at each resolution
+  /// Example case whose whole fit is timed (empty: skip).
+  std::string fit_case;
 };
 
 /// Runs the benchmarks and prints a table per problem to `out`.

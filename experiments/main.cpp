@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bool no_chain = false, no_random = false, no_template = false;
   bench_cmd->add_flag("--no-template", no_template, "skip the template generation timings");
+  bench_cmd->add_option("--fit-case", bench.fit_case, "case whose whole fit is timed (empty: skip)")->capture_default_str();
   bench_cmd->add_flag("--no-chain", no_chain, "skip the spine chain");
   bench_cmd->add_flag("--no-random", no_random, "skip the random multibody system");
 
