@@ -326,6 +326,23 @@ int run_fit(const FitOptions& o) {
     SvgCanvas svg;
     svg.title(std::string(frontal ? "frontal" : "sagittal") + " view of the fit: bones, targets (green), annotated centres (red)" +
               (report.converged ? "" : " - NOT CONVERGED"));
+    // The radiograph behind, when the case names one: pixel (u, v) lands on the model
+    // point the targets were built with.
+    const RadiographCalibration* cal = frontal ? &cs.frontal : (cs.sagittal ? &*cs.sagittal : nullptr);
+    if (cal && !cal->image.empty()) {
+      const fs::path img = fs::absolute(cs.path).parent_path() / cal->image;
+      int w = 0, h = 0;
+      if (image_size(img.string(), w, h)) {
+        const double s = cal->mm_per_px;
+        // Drawn x is +x (frontal) or -z (sagittal); the image's u axis maps to direction * x or * z.
+        const bool mirror = frontal ? cal->direction < 0 : cal->direction > 0;
+        const double top = frontal ? 0.0 : tg.sagittal_offset_mm;
+        svg.image(data_uri(img.string()), Eigen::Vector2d(mirror ? -w * s : 0.0, top), Eigen::Vector2d(w * s, h * s), mirror);
+      } else {
+        assumptions.push_back(std::string(frontal ? "frontal" : "sagittal") + " image " + img.string() +
+                              " is missing or not a PNG/JPEG: drawn without it");
+      }
+    }
     draw_template(svg, moved, frontal);
     for (const auto& [level, v] : tg.vertebrae) {
       if (frontal ? !v.frontal : !v.sagittal) continue;
@@ -339,6 +356,7 @@ int run_fit(const FitOptions& o) {
   timing["metrics_and_output_s"] = since(t0);
   timing["total_s"] = since(t_start);
   out_json["timing"] = timing;
+  out_json["assumptions"] = assumptions;
   dir.write("metrics.json", out_json.dump(2) + "\n");
 
   // report.md

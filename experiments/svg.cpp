@@ -1,6 +1,9 @@
 #include "experiments/svg.h"
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <vector>
 #include <sstream>
 
 namespace torsomorph {
@@ -83,13 +86,63 @@ void SvgCanvas::text(const Eigen::Vector2d& at, const std::string& str, double s
   extend(at);
 }
 
-void SvgCanvas::image(const std::string& href, const Eigen::Vector2d& top_left, const Eigen::Vector2d& size) {
+void SvgCanvas::image(const std::string& href, const Eigen::Vector2d& top_left, const Eigen::Vector2d& size, bool mirror) {
   std::ostringstream s;
-  s << "<image href=\"" << escape(href) << "\" x=\"" << top_left.x() << "\" y=\"" << -top_left.y() << "\" width=\""
-    << size.x() << "\" height=\"" << size.y() << "\" preserveAspectRatio=\"none\"/>";
+  // Mirrored: drawn at -x under scale(-1, 1), so that it lands on [x, x + w] flipped.
+  const double x = mirror ? -(top_left.x() + size.x()) : top_left.x();
+  s << "<image href=\"" << escape(href) << "\" x=\"" << x << "\" y=\"" << -top_left.y() << "\" width=\"" << size.x()
+    << "\" height=\"" << size.y() << "\" preserveAspectRatio=\"none\"" << (mirror ? " transform=\"scale(-1,1)\"" : "") << "/>";
   items_.insert(items_.begin(), s.str());
   extend(top_left);
   extend(top_left + Eigen::Vector2d(size.x(), -size.y()));
+}
+
+bool image_size(const std::string& file, int& width, int& height) {
+  std::ifstream in(file, std::ios::binary);
+  std::vector<unsigned char> h(64 * 1024);
+  in.read(reinterpret_cast<char*>(h.data()), static_cast<std::streamsize>(h.size()));
+  const size_t n = static_cast<size_t>(in.gcount());
+  if (n >= 24 && h[0] == 0x89 && h[1] == 'P' && h[2] == 'N' && h[3] == 'G') {
+    width = (h[16] << 24) | (h[17] << 16) | (h[18] << 8) | h[19];
+    height = (h[20] << 24) | (h[21] << 16) | (h[22] << 8) | h[23];
+    return width > 0 && height > 0;
+  }
+  if (n >= 4 && h[0] == 0xFF && h[1] == 0xD8) {
+    // Walk the JPEG segments to a start-of-frame marker.
+    size_t i = 2;
+    while (i + 9 < n) {
+      if (h[i] != 0xFF) return false;
+      const unsigned char marker = h[i + 1];
+      const size_t len = static_cast<size_t>((h[i + 2] << 8) | h[i + 3]);
+      if ((marker >= 0xC0 && marker <= 0xC3) || (marker >= 0xC5 && marker <= 0xC7) || (marker >= 0xC9 && marker <= 0xCB) ||
+          (marker >= 0xCD && marker <= 0xCF)) {
+        height = (h[i + 5] << 8) | h[i + 6];
+        width = (h[i + 7] << 8) | h[i + 8];
+        return width > 0 && height > 0;
+      }
+      i += 2 + len;
+    }
+  }
+  return false;
+}
+
+std::string data_uri(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve(bytes.size() * 4 / 3 + 4);
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= static_cast<unsigned char>(bytes[i + 1]) << 8;
+    if (i + 2 < bytes.size()) v |= static_cast<unsigned char>(bytes[i + 2]);
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? table[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? table[v & 63] : '=';
+  }
+  const bool png = bytes.size() > 4 && static_cast<unsigned char>(bytes[0]) == 0x89;
+  return std::string("data:") + (png ? "image/png" : "image/jpeg") + ";base64," + out;
 }
 
 std::string SvgCanvas::str(double margin, double ppm) const {

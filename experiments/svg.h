@@ -11,6 +11,11 @@ namespace torsomorph {
 
 /// Collects shapes in model coordinates [mm] with y up, and writes an SVG whose view box
 /// fits them, y flipped so that superior is at the top of the picture.
+/// Pixel size of a PNG or JPEG file, read from its header; false if it is neither.
+bool image_size(const std::string& file, int& width, int& height);
+/// The file as a data URI (base64), with the MIME type of its PNG or JPEG header.
+std::string data_uri(const std::string& file);
+
 class SvgCanvas {
  public:
   void polyline(const std::vector<Eigen::Vector2d>& points, const std::string& stroke, double width_mm,
@@ -21,8 +26,9 @@ class SvgCanvas {
               double width_mm = 0.0);
   void cross(const Eigen::Vector2d& c, double size_mm, const std::string& stroke, double width_mm);
   void text(const Eigen::Vector2d& at, const std::string& s, double size_mm, const std::string& fill = "#222");
-  /// An image (file name or data URI) stretched over the model-space rectangle.
-  void image(const std::string& href, const Eigen::Vector2d& top_left, const Eigen::Vector2d& size);
+  /// An image (file name or data URI) stretched over the model-space rectangle whose top
+  /// left corner is `top_left` (y up) and size `size` [mm]; mirrored left-right if asked.
+  void image(const std::string& href, const Eigen::Vector2d& top_left, const Eigen::Vector2d& size, bool mirror = false);
   /// Title written at the top left.
   void title(const std::string& s) { title_ = s; }
   /// The SVG document, `margin_mm` around the shapes, `pixels_per_mm` for its size.

@@ -110,6 +110,46 @@ TEST(Fit, FrontalOnlyCaseTakesTheSagittalProfileFromTheTemplate) {
   fs::remove_all(out);
 }
 
+TEST(Fit, UsesACustomTemplateFolder) {
+  const fs::path dir = fresh("custom_template");
+  ASSERT_EQ(run("template --quiet --resolution coarse --rib-cage-width 230 --out " + (dir / "tpl").string()).code, 0);
+  const Result r = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
+                       (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json m = read_json(dir / "out/metrics.json");
+  EXPECT_NE(m["model"]["template"].get<std::string>().find("tpl"), std::string::npos);
+  expect_reproduces_measurements(m);
+  // A broken template folder is refused like a bad case.
+  fs::remove(dir / "tpl/bones/T3.vtp");
+  const Result bad = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
+                         (dir / "out2").string());
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("T3.vtp"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "out2"));
+  fs::remove_all(dir);
+}
+
+TEST(Fit, DrawsOverTheRadiographTheCaseNames) {
+  // A 40 x 30 grey PNG.
+  static const unsigned char png[] = {137, 80, 78, 71, 13, 10, 26, 10, 0, 0, 0, 13, 73, 72, 68, 82, 0, 0, 0, 40, 0, 0, 0, 30, 8, 0, 0, 0, 0, 123, 182, 3, 1, 0, 0, 0, 24, 73, 68, 65, 84, 120, 156, 99, 104, 32, 18, 48, 140, 42, 28, 85, 56, 170, 112, 84, 225, 96, 86, 8, 0, 193, 61, 88, 31, 246, 220, 158, 113, 0, 0, 0, 0, 73, 69, 78, 68, 174, 66, 96, 130};
+  const fs::path dir = fresh("image");
+  fs::create_directories(dir);
+  std::ofstream(dir / "frontal.png", std::ios::binary).write(reinterpret_cast<const char*>(png), sizeof png);
+  json c = read_json(example("rt_ll"));
+  c["radiographs"]["frontal"]["image"] = "frontal.png";
+  c["radiographs"]["sagittal"]["image"] = "missing.jpg";
+  std::ofstream(dir / "case.json") << c.dump();
+  const Result r = run("fit " + (dir / "case.json").string() + " --quiet --no-soft-tissue --out " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(dir / "out/frontal.svg");
+  std::stringstream svg;
+  svg << in.rdbuf();
+  EXPECT_NE(svg.str().find("<image href=\"data:image/png;base64,iVBOR"), std::string::npos);
+  EXPECT_NE(svg.str().find("width=\"12\" height=\"9\""), std::string::npos) << "40 x 30 px at 0.3 mm";
+  EXPECT_NE(read_json(dir / "out/metrics.json")["assumptions"].dump().find("missing.jpg"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST(Fit, BadCasesExitTwoAndLeaveNothing) {
   const fs::path dir = fresh("bad_cases");
   fs::create_directories(dir);
