@@ -3,6 +3,8 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+
+#include "tests/template_fixture.h"
 #include <nlohmann/json.hpp>
 
 #include "core/errors.h"
@@ -14,19 +16,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const TorsoTemplate& coarse() {
-  static const TorsoTemplate t = [] {
-    TemplateParameters p;
-    p.resolution = "coarse";
-    return generate_template(p);
-  }();
-  return t;
-}
-
 fs::path written(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("torsomorph_template_io_" + name);
   fs::remove_all(dir);
-  write_template(coarse(), dir);
+  write_template(test::coarse_template(), dir);
   return dir;
 }
 
@@ -36,7 +29,7 @@ TEST(TemplateIo, WritesTheFolderAndReadsItBackExactly) {
                         "bones/rib_L6.vtp", "regions/cartilage_R3.vtp"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
-  const TorsoTemplate& a = coarse();
+  const TorsoTemplate& a = test::coarse_template();
   const TorsoTemplate b = read_template(dir);
   ASSERT_EQ(a.bones.size(), b.bones.size());
   for (size_t i = 0; i < a.bones.size(); ++i) {
@@ -87,11 +80,11 @@ void save(const fs::path& dir, const nlohmann::json& j) { std::ofstream(dir / "t
 TEST(TemplateIo, RefusesBrokenMeshesUnknownBonesAndMissingLandmarks) {
   const fs::path dir = written("broken");
   {
-    TriangleMesh m = coarse().bones[static_cast<size_t>(coarse().bone_index("T7"))].surface;
+    TriangleMesh m = test::coarse_template().bones[static_cast<size_t>(test::coarse_template().bone_index("T7"))].surface;
     m.triangles.conservativeResize(3, m.num_triangles() - 1);
     write_surface_vtp(dir / "bones/T7.vtp", m);
     expect_refused(dir, "bones/T7.vtp: bones[6].surface: broken mesh: the surface is open");
-    write_surface_vtp(dir / "bones/T7.vtp", coarse().bones[static_cast<size_t>(coarse().bone_index("T7"))].surface);
+    write_surface_vtp(dir / "bones/T7.vtp", test::coarse_template().bones[static_cast<size_t>(test::coarse_template().bone_index("T7"))].surface);
   }
   nlohmann::json j = load(dir);
   const nlohmann::json good = j;

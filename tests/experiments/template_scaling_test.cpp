@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/template_fixture.h"
+
 #include "coupling/assembler.h"
 #include "experiments/torso_model.h"
 #include "meshing/template_generator.h"
@@ -9,17 +11,8 @@
 namespace torsomorph {
 namespace {
 
-const TorsoTemplate& coarse() {
-  static const TorsoTemplate t = [] {
-    TemplateParameters p;
-    p.resolution = "coarse";
-    return generate_template(p);
-  }();
-  return t;
-}
-
 TEST(TemplateScaling, ScalesLengthsWidthsAndKeepsARestState) {
-  const TorsoTemplate& a = coarse();
+  const TorsoTemplate& a = test::coarse_template();
   const Eigen::Vector3d s(0.9, 1.1, 1.1), offset(10.0, -20.0, 5.0);
   const TorsoTemplate b = scaled_template(a, s, offset);
   const Eigen::Vector3d d0 = a.landmark("T1.center")->position - a.landmark("L5.center")->position;

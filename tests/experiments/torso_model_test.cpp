@@ -2,25 +2,18 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/template_fixture.h"
+
 #include "coupling/newton_solver.h"
 #include "meshing/template_generator.h"
 
 namespace torsomorph {
 namespace {
 
-const TorsoTemplate& coarse_template() {
-  static const TorsoTemplate tpl = [] {
-    TemplateParameters p;
-    p.resolution = "coarse";
-    return generate_template(p);
-  }();
-  return tpl;
-}
-
 TEST(TorsoModel, TemplateAtRestHasZeroEnergyAndGradient) {
   for (bool tissue : {true, false}) {
     SCOPED_TRACE(tissue);
-    const TorsoModel model(coarse_template(), {.soft_tissue = tissue});
+    const TorsoModel model(test::coarse_template(), {.soft_tissue = tissue});
     EXPECT_EQ(model.tissue() != nullptr, tissue);
     // Without tissue the 20 cartilage joints join the 41 others.
     EXPECT_EQ(model.joints().size(), tissue ? 41 : 61);
@@ -34,7 +27,7 @@ TEST(TorsoModel, TemplateAtRestHasZeroEnergyAndGradient) {
 TEST(TorsoModel, PullingTheApexBendsTheSpineAndTheSolveConverges) {
   for (bool tissue : {true, false}) {
     SCOPED_TRACE(tissue);
-    TorsoModel model(coarse_template(), {.soft_tissue = tissue});
+    TorsoModel model(test::coarse_template(), {.soft_tissue = tissue});
     const int t8 = model.bone("T8");
     Pose target = model.rest().body(t8);
     target.t.x() -= 0.015;  // 15 mm to the patient's right
