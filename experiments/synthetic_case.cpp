@@ -127,8 +127,14 @@ json synthetic_case(const TorsoTemplate& tpl, const SyntheticCaseSpec& spec) {
     c["rib_cage_width"] = {{"level", 6},
                            {"frontal", {frontal_px(Eigen::Vector3d(-half, left.y(), 0.0)), frontal_px(Eigen::Vector3d(half, left.y(), 0.0))}}};
   }
-  // The curves and measurements of the bent spine, as a clinician would report them.
-  const json m = compute_metrics(lms);
+  // The curves and measurements of the bent spine, as a clinician would report them from
+  // the annotated vertebrae.
+  std::vector<Landmark> seen;
+  for (const Landmark& l : lms) {
+    const std::string level = l.bone;
+    if (!std::count(spec.not_annotated.begin(), spec.not_annotated.end(), level)) seen.push_back(l);
+  }
+  const json m = compute_metrics(seen);
   if (spec.annotate_curves) {
     json curves = json::array();
     for (const json& mc : m["curves"]) {

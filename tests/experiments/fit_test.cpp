@@ -110,6 +110,16 @@ TEST(Fit, FrontalOnlyCaseTakesTheSagittalProfileFromTheTemplate) {
   fs::remove_all(out);
 }
 
+TEST(Fit, BundledExamplesAreWhatExampleCaseWrites) {
+  const fs::path dir = fresh("examples");
+  fs::create_directories(dir);
+  for (const char* kind : {"rt_ll", "thoracic_partial", "frontal_only"}) {
+    ASSERT_EQ(run(std::string("example-case ") + kind + " --out " + (dir / "x.json").string()).code, 0);
+    EXPECT_EQ(read_json(dir / "x.json"), read_json(example(kind))) << kind << ": regenerate with torsomorph example-case";
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Fit, UsesACustomTemplateFolder) {
   const fs::path dir = fresh("custom_template");
   ASSERT_EQ(run("template --quiet --resolution coarse --rib-cage-width 230 --out " + (dir / "tpl").string()).code, 0);
