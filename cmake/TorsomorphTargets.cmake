@@ -2,6 +2,12 @@
 
 add_library(torsomorph_warnings INTERFACE)
 target_compile_options(torsomorph_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# GCC 12 reports -Wrestrict inside libstdc++ for "literal" + std::string (GCC bug 105651),
+# a false positive in the standard library, not in our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(torsomorph_warnings INTERFACE -Wno-restrict)
+endif()
 
 # torsomorph_library(<folder> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
 # Creates torsomorph_<folder> with the alias torsomorph::<folder>; headers are included

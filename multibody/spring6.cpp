@@ -23,7 +23,7 @@ Matrix3d sym_outer(const Vector3d& a, const Vector3d& b) { return 0.5 * (a * b.t
 // Rotational part, derivatives with respect to p = (a, b), the increments of frames A and
 // B in their own axes: Q(a, b) = exp(-[a]x) Q exp([b]x).
 void rotational(const Matrix3d& Q, const Vector3d& k, DerivativeOrder order, double& energy,
-                Vector6d& grad, Matrix6d& hess) {
+                Vector6d& grad, Matrix6d& hess, Eigen::Matrix<double, 3, 6>* jacobian = nullptr) {
   const Eigen::Vector4d z = features(Q);
   const Vector3d v = z.head<3>();
   const double c = z(3) - 0.5;
@@ -47,7 +47,8 @@ void rotational(const Matrix3d& Q, const Vector3d& k, DerivativeOrder order, dou
     Jz.col(3 + i) = features(Q * E[static_cast<size_t>(i)]);
   }
   grad = Jz.transpose() * gz;
-  if (order == DerivativeOrder::kGradient) return;
+  if (jacobian) *jacobian = Jtz * Jz;
+  if (order == DerivativeOrder::kGradient || order == DerivativeOrder::kGaussNewton) return;
 
   Eigen::Matrix4d Hz = Jtz.transpose() * k.asDiagonal() * Jtz;
   Hz.block<3, 1>(0, 3) += s.dh * ktheta;
@@ -94,7 +95,9 @@ Spring6Result spring6(const Pose& X_W1, const Pose& X_1A, const Pose& X_W2, cons
   double e_rot = 0.0;
   Vector6d g_rot;
   Matrix6d h_rot;
-  rotational(X_WA.R.transpose() * X_WB.R, kr, order, e_rot, g_rot, h_rot);
+  Eigen::Matrix<double, 3, 6> J_theta_p;
+  rotational(X_WA.R.transpose() * X_WB.R, kr, order, e_rot, g_rot, h_rot,
+             order == DerivativeOrder::kGaussNewton ? &J_theta_p : nullptr);
   out.energy = 0.5 * d.dot(kd) + e_rot;
   if (order == DerivativeOrder::kValue) return out;
 
@@ -115,6 +118,18 @@ Spring6Result spring6(const Pose& X_W1, const Pose& X_1A, const Pose& X_W2, cons
   T.block<3, 3>(9, 9) = X_W2.R;
   out.gradient = T.transpose() * g_world;
   if (order == DerivativeOrder::kGradient) return out;
+  if (order == DerivativeOrder::kGaussNewton) {
+    // Residual Jacobians in body increments: d = R_WA^T d_w, theta(a, b) with a = R_WA^T W1,
+    // b = R_WB^T W2.
+    Eigen::Matrix<double, 6, 12> Jr = Eigen::Matrix<double, 6, 12>::Zero();
+    Jr.topRows<3>() = X_WA.R.transpose() * J * T;
+    Eigen::Matrix<double, 3, 12> Jt = Eigen::Matrix<double, 3, 12>::Zero();
+    Jt.block<3, 3>(0, 3) = J_theta_p.leftCols<3>() * X_WA.R.transpose();
+    Jt.block<3, 3>(0, 9) = J_theta_p.rightCols<3>() * X_WB.R.transpose();
+    Jr.bottomRows<3>() = Jt * T;
+    out.hessian = Jr.transpose() * stiffness.asDiagonal() * Jr;
+    return out;
+  }
 
   const Matrix3d Kw = X_WA.R * kt.asDiagonal() * X_WA.R.transpose();
   Matrix12d H = J.transpose() * Kw * J;

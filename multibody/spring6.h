@@ -16,8 +16,9 @@
 
 namespace torsomorph {
 
-/// What to compute.
-enum class DerivativeOrder { kValue = 0, kGradient = 1, kHessian = 2 };
+/// What to compute. kGaussNewton: energy, gradient and the Gauss-Newton Hessian
+/// J^T K J of the residual (positive semi-definite by construction).
+enum class DerivativeOrder { kValue = 0, kGradient = 1, kHessian = 2, kGaussNewton = 3 };
 
 struct Spring6Result {
   double energy = 0.0;

@@ -2,7 +2,6 @@
 
 #include <stdexcept>
 
-#include "core/psd.h"
 
 namespace torsomorph {
 
@@ -50,11 +49,15 @@ void Spring6Energy::add_gradient(const Configuration& q, Eigen::Ref<Eigen::Vecto
 
 void Spring6Energy::add_hessian(const Configuration& q, PsdProjection projection, HessianSink& sink) const {
   const DofLayout& layout = q.layout();
+  // The positive semi-definite stand-in of a spring's Hessian is its Gauss-Newton part
+  // J^T K J: eigen-clamping the exact Hessian of an anisotropic near-constraint (weights
+  // 1e12 on two rotation axes, zero on the third) throws away the stiffness that the
+  // log-map couples into the free axis and leaves a nearly singular direction.
+  const DerivativeOrder order = projection == PsdProjection::kNone ? DerivativeOrder::kHessian : DerivativeOrder::kGaussNewton;
   for (const Element& e : elements_) {
-    const Spring6Result r = evaluate(q, e, DerivativeOrder::kHessian);
+    const Spring6Result r = evaluate(q, e, order);
     if (e.a.body != kWorld && e.b.body != kWorld) {
       Eigen::MatrixXd H = r.hessian;
-      project_psd(H, projection);
       int dofs[12];
       for (int k = 0; k < 6; ++k) {
         dofs[k] = layout.body(e.a.body) + k;
@@ -64,7 +67,6 @@ void Spring6Energy::add_hessian(const Configuration& q, PsdProjection projection
     } else {
       const bool on_a = e.a.body != kWorld;
       Eigen::MatrixXd H = on_a ? r.hessian.topLeftCorner<6, 6>() : r.hessian.bottomRightCorner<6, 6>();
-      project_psd(H, projection);
       int dofs[6];
       const int body = on_a ? e.a.body : e.b.body;
       for (int k = 0; k < 6; ++k) dofs[k] = layout.body(body) + k;

@@ -100,6 +100,18 @@ TEST(Fit, MissingSagittalVerticesAndDetectedCurvesWithoutSoftTissue) {
   fs::remove_all(out);
 }
 
+TEST(Fit, PartialSagittalCaseConvergesWithSoftTissueAtTheDefaultResolution) {
+  // Apex near-constraints whose flexion weight is zero (no sagittal annotation) once made
+  // the projected Hessian nearly singular; the Gauss-Newton stand-in keeps this quick.
+  const fs::path out = fresh("partial_tissue");
+  const Result r = run("fit " + example("thoracic_partial").string() + " --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json m = read_json(out / "metrics.json");
+  expect_reproduces_measurements(m);
+  EXPECT_LE(m["solver"]["iterations"].get<int>(), 12);
+  fs::remove_all(out);
+}
+
 TEST(Fit, FrontalOnlyCaseTakesTheSagittalProfileFromTheTemplate) {
   const fs::path out = fresh("frontal");
   const Result r = run("fit " + example("frontal_only").string() + " --quiet --resolution coarse --out " + out.string());

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "core/so3.h"
 #include "tests/test_util.h"
 
@@ -35,6 +37,28 @@ TEST(Spring6, CoincidentFramesHaveZeroEnergyAndForce) {
   EXPECT_LT(s.energy, 1e-20);
   EXPECT_LT(s.gradient.norm(), 1e-9);
   EXPECT_GT(s.hessian.norm(), 1.0);
+}
+
+TEST(Spring6, GaussNewtonHessianIsPsdAndExactAtZeroResidual) {
+  test::Random rnd(44);
+  Vector6d k;
+  k << 1e5, 2e5, 3e4, 0.0, 2e12, 2e12;  // an anisotropic near-constraint with a free axis
+  for (int trial = 0; trial < 5; ++trial) {
+    const Pose X1 = rnd.pose(), X1A = rnd.pose(0.05), X2 = rnd.pose(), X2B = rnd.pose(0.05, 0.8);
+    const Spring6Result gn = spring6(X1, X1A, X2, X2B, k, DerivativeOrder::kGaussNewton);
+    const Spring6Result ex = spring6(X1, X1A, X2, X2B, k, DerivativeOrder::kHessian);
+    EXPECT_EQ(gn.gradient, ex.gradient);
+    const Eigen::SelfAdjointEigenSolver<Matrix12d> eig(gn.hessian);
+    EXPECT_GE(eig.eigenvalues().minCoeff(), -1e-9 * gn.hessian.norm());
+    // The exact Hessian of such a loaded spring is indefinite: that is why GN stands in.
+    const Eigen::SelfAdjointEigenSolver<Matrix12d> eig_ex(ex.hessian);
+    EXPECT_LT(eig_ex.eigenvalues().minCoeff(), -1e-3 * ex.hessian.norm());
+  }
+  // At zero residual both coincide.
+  const Pose X1 = rnd.pose(), X2 = rnd.pose(), J = rnd.pose();
+  const Spring6Result gn = spring6(X1, X1.inverse() * J, X2, X2.inverse() * J, k, DerivativeOrder::kGaussNewton);
+  const Spring6Result ex = spring6(X1, X1.inverse() * J, X2, X2.inverse() * J, k, DerivativeOrder::kHessian);
+  EXPECT_LT((gn.hessian - ex.hessian).norm(), 1e-9 * ex.hessian.norm());
 }
 
 }  // namespace
