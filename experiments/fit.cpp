@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -204,7 +205,10 @@ int run_fit(const FitOptions& o) {
   // ---- Metrics ---------------------------------------------------------------------------
   t0 = Clock::now();
   const std::vector<Landmark> landmarks = moved_landmarks(placed, q);
-  const json metrics = compute_metrics(landmarks);
+  const TorsoTemplate moved = moved_template(placed, q);
+  std::map<std::string, const TriangleMesh*> surfaces;
+  for (const TemplateBone& b : moved.bones) surfaces[b.name] = &b.surface;
+  const json metrics = compute_metrics(landmarks, surfaces);
   json targets_json = json::array();
   for (int i = 0; i < model.targets().size(); ++i) {
     const Vector6d r = model.targets().residual(q, i);
@@ -321,7 +325,6 @@ int run_fit(const FitOptions& o) {
   dir.write("convergence.csv", convergence_csv(report));
 
   // Pictures: the fitted bones with the annotated centres (red) and target frames (green).
-  const TorsoTemplate moved = moved_template(placed, q);
   for (bool frontal : {true, false}) {
     SvgCanvas svg;
     svg.title(std::string(frontal ? "frontal" : "sagittal") + " view of the fit: bones, targets (green), annotated centres (red)" +

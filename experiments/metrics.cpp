@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <limits>
 #include <map>
 
 #include "experiments/case_file.h"
@@ -128,6 +129,83 @@ nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks) {
     if (main_thoracic && m.contains("RVA_L" + std::to_string(i) + "_deg") && m.contains("RVA_R" + std::to_string(i) + "_deg")) {
       const double l = m["RVA_L" + std::to_string(i) + "_deg"], r = m["RVA_R" + std::to_string(i) + "_deg"];
       if (main_thoracic->convex_side != 0) m["RVAD_" + std::to_string(i) + "_deg"] = main_thoracic->convex_side < 0 ? l - r : r - l;
+    }
+  }
+  return m;
+}
+
+nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks, const std::map<std::string, const TriangleMesh*>& bones) {
+  nlohmann::json m = compute_metrics(landmarks);
+  auto rib = [&](const char* side, int level) -> const TriangleMesh* {
+    const auto it = bones.find(std::string("rib_") + side + std::to_string(level));
+    return it == bones.end() ? nullptr : it->second;
+  };
+  // Rib hump: the most posterior points of the left and right rib i, sagittal projection.
+  for (int i = 1; i <= 12; ++i) {
+    const TriangleMesh *l = rib("L", i), *r = rib("R", i);
+    if (!l || !r) continue;
+    m["RH_" + std::to_string(i) + "_mm"] = std::abs(l->vertices.row(2).minCoeff() - r->vertices.row(2).minCoeff());
+  }
+  // Rib spread difference: height of the most lateral point of rib 7 above that of rib 12,
+  // per side (frontal), left minus right.
+  {
+    auto lateral_y = [&](const TriangleMesh* m, double side) {
+      int best = 0;
+      (side * m->vertices.row(0).array()).maxCoeff(&best);
+      return m->vertices(1, best);
+    };
+    const TriangleMesh *l7 = rib("L", 7), *l12 = rib("L", 12), *r7 = rib("R", 7), *r12 = rib("R", 12);
+    if (l7 && l12 && r7 && r12) {
+      const double spread_l = lateral_y(l7, 1.0) - lateral_y(l12, 1.0);
+      const double spread_r = lateral_y(r7, -1.0) - lateral_y(r12, -1.0);
+      m["RSD_7_12_mm"] = std::abs(spread_l - spread_r);
+    }
+  }
+  // AVBR at the main thoracic apex: distance from the lateral border of the apical body to
+  // the inner chest wall at the height of its centre, convex side over concave side.
+  if (m.contains("MT_Cobb_deg")) {
+    std::string apex, side;
+    for (const auto& c : m["curves"]) {
+      const int level = level_index(c["apex"].get<std::string>());
+      if (level >= 1 && level <= 10 && std::abs(c["cobb_deg"].get<double>() - m["MT_Cobb_deg"].get<double>()) < 1e-12) {
+        apex = c["apex"];
+        side = c["convex_side"];
+      }
+    }
+    std::map<std::string, const Landmark*> lm;
+    for (const Landmark& l : landmarks) lm[l.name] = &l;
+    if (!apex.empty() && side != "none" && lm.count(apex + ".center") && lm.count(apex + ".border_left") && lm.count(apex + ".border_right")) {
+      const double y = lm.at(apex + ".center")->position.y();
+      auto gap = [&](double sx) {  // sx = +1 left, -1 right
+        const double border = sx * lm.at(apex + (sx > 0 ? ".border_left" : ".border_right"))->position.x();
+        // The rib surfaces cut by horizontal planes within 12 mm of the apex centre (about
+        // half a rib spacing, so that an intercostal gap at the wall is bridged as the
+        // radiograph's contour is): the furthest-out cut point of a medially facing
+        // triangle is the inner chest wall.
+        double wall = -std::numeric_limits<double>::infinity();  // along sx; the model is not centred on x = 0
+        for (double dy = -12.0; dy <= 12.0; dy += 2.0) {
+        const double y_cut = y + dy;
+        for (int k = 1; k <= 12; ++k) {
+          const TriangleMesh* r = rib(sx > 0 ? "L" : "R", k);
+          if (!r) continue;
+          for (int t = 0; t < r->num_triangles(); ++t) {
+            const Eigen::Vector3d a = r->corner(t, 0), b = r->corner(t, 1), c = r->corner(t, 2);
+            if (sx * (b - a).cross(c - a).x() >= 0.0) continue;  // faces outwards
+            const Eigen::Vector3d p[3] = {a, b, c};
+            for (int e = 0; e < 3; ++e) {
+              const Eigen::Vector3d& u = p[e];
+              const Eigen::Vector3d& w = p[(e + 1) % 3];
+              if ((u.y() - y_cut) * (w.y() - y_cut) > 0.0 || u.y() == w.y()) continue;
+              const Eigen::Vector3d cut = u + (y_cut - u.y()) / (w.y() - u.y()) * (w - u);
+              wall = std::max(wall, sx * cut.x());
+            }
+          }
+        }
+        }
+        return wall > border ? wall - border : -1.0;
+      };
+      const double convex = gap(side == "left" ? 1.0 : -1.0), concave = gap(side == "left" ? -1.0 : 1.0);
+      if (convex > 0.0 && concave > 0.0) m["AVBR"] = convex / concave;
     }
   }
   return m;

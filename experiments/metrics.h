@@ -3,6 +3,8 @@
 /// Clinical metrics of a torso model (shared/spec/metrics.md), computed on the frontal
 /// (x, y) and sagittal (z, y) projections of its landmarks, in mm and degrees.
 
+#include <map>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -25,5 +27,9 @@ double sagittal_tilt_deg(Eigen::Vector3d n);
 /// metrics.md names, plus "curves" (ends, apex, Cobb, cobb_lower_endplate_deg). Metrics
 /// that cannot be computed are absent.
 nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks);
+
+/// The same plus the rib metrics that need the bone surfaces where the model put them
+/// (`bones`: name -> surface [mm]): RH_i_mm, RSD_7_12_mm, AVBR.
+nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks, const std::map<std::string, const TriangleMesh*>& bones);
 
 }  // namespace torsomorph

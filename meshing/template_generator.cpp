@@ -271,6 +271,14 @@ Vector6d bar_stiffness(double E, double nu, double a, double b, double L) {
   return k;
 }
 
+// The surface mirrored through the sagittal plane x = 0 (orientation kept outward).
+TriangleMesh mirrored_x(const TriangleMesh& m) {
+  TriangleMesh out = m;
+  out.vertices.row(0) = -m.vertices.row(0);
+  out.triangles.row(1).swap(out.triangles.row(2));
+  return out;
+}
+
 Pose frame_along(const Vector3d& origin, const Vector3d& axis, const Vector3d& up) {
   Pose X;
   const Vector3d x = axis.normalized();
@@ -336,7 +344,9 @@ void build_rib_cage(TorsoTemplate& tpl, const TemplateParameters& params, const 
       bone.frame.R.col(0) = r.plane_x;
       bone.frame.R.col(1) = r.plane_y;
       bone.frame.R.col(2) = r.plane_z;
-      bone.surface = sweep_tube(r.centre, r.up, r.a, r.b, res.rib_sides);
+      // The right side is the mirror image of the left, vertex for vertex.
+      bone.surface = side_index == 0 ? sweep_tube(r.centre, r.up, r.a, r.b, res.rib_sides)
+                                     : mirrored_x(tpl.bones[static_cast<size_t>(tpl.bone_index("rib_L" + std::to_string(k)))].surface);
       // Ribs are too thin to be holes of a tissue mesh of this resolution: points on their
       // centreline anchor them instead.
       {
@@ -449,7 +459,8 @@ void build_rib_cage(TorsoTemplate& tpl, const TemplateParameters& params, const 
       region.material = 1;
       region.bone_a = "rib_" + tag + std::to_string(k);
       region.bone_b = other;
-      region.surface = sweep_tube(c.centre, c.up, c.a, c.b, 6);
+      region.surface = side_index == 0 ? sweep_tube(c.centre, c.up, c.a, c.b, 6)
+                                       : mirrored_x(tpl.tissue.regions[static_cast<size_t>(k - 1)].surface);
       tpl.tissue.regions.push_back(std::move(region));
       TemplateJoint j;
       j.name = "rib_" + tag + std::to_string(k) + "-" + other;

@@ -20,7 +20,8 @@ torsomorph_test(experiments_tests
   SOURCES experiments/case_file_test.cpp experiments/cli_test.cpp experiments/curves_test.cpp experiments/fit_test.cpp experiments/output_dir_test.cpp
           experiments/soft_block_test.cpp
           experiments/spine_chain_test.cpp experiments/svg_test.cpp experiments/template_io_test.cpp
-          experiments/targets_test.cpp experiments/template_scaling_test.cpp experiments/torso_model_test.cpp
+          experiments/metrics_test.cpp experiments/targets_test.cpp experiments/template_scaling_test.cpp
+          experiments/torso_model_test.cpp
   DEPS torsomorph::experiments)
 target_compile_definitions(experiments_tests PRIVATE TORSOMORPH_EXE="$<TARGET_FILE:torsomorph>")
 add_dependencies(experiments_tests torsomorph)

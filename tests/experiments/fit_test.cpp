@@ -67,10 +67,13 @@ TEST(Fit, RightThoracicLeftLumbarWithSoftTissueReproducesTheSpineAndWritesReadab
   }
   const json m = read_json(out / "metrics.json");
   expect_reproduces_measurements(m);
-  for (const char* k : {"MT_Cobb_deg", "TLL_Cobb_deg", "AVT_thorax_mm", "AVT_lumbar_mm", "TK_deg", "LL_deg", "PLR_deg"}) {
+  for (const char* k : {"MT_Cobb_deg", "TLL_Cobb_deg", "AVT_thorax_mm", "AVT_lumbar_mm", "TK_deg", "LL_deg", "PLR_deg", "RH_8_mm",
+                        "RSD_7_12_mm", "AVBR", "RVA_R6_deg", "RVAD_7_deg", "STNT_y_mm"}) {
     EXPECT_TRUE(m["metrics"].contains(k)) << k;
   }
   EXPECT_TRUE(m["model"]["soft_tissue"].get<bool>());
+  // A right thoracic curve: the apex moves towards the convex chest wall.
+  EXPECT_LT(m["metrics"]["AVBR"].get<double>(), 1.0);
   const torsomorph::TetGrid t = torsomorph::read_vtu(out / "tissue.vtu");
   EXPECT_EQ(t.tets.cols(), m["model"]["tetrahedra"].get<int>());
   for (const char* f : {"region", "strain_energy_density", "J"}) EXPECT_NE(t.cell_field(f), nullptr) << f;
