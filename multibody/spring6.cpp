@@ -128,6 +128,7 @@ Spring6Result spring6(const Pose& X_W1, const Pose& X_1A, const Pose& X_W2, cons
     Jt.block<3, 3>(0, 9) = J_theta_p.rightCols<3>() * X_WB.R.transpose();
     Jr.bottomRows<3>() = Jt * T;
     out.hessian = Jr.transpose() * stiffness.asDiagonal() * Jr;
+    out.residual_jacobian = Jr;
     return out;
   }
 

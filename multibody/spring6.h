@@ -24,6 +24,8 @@ struct Spring6Result {
   double energy = 0.0;
   Vector12d gradient = Vector12d::Zero();  ///< (u1, w1, u2, w2)
   Matrix12d hessian = Matrix12d::Zero();
+  /// d r / d (u1, w1, u2, w2) of the residual r = (d, theta); filled for kGaussNewton.
+  Eigen::Matrix<double, 6, 12> residual_jacobian = Eigen::Matrix<double, 6, 12>::Zero();
 };
 
 /// Residual r = (d, theta) of the frames X_WA, X_WB.

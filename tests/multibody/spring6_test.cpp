@@ -39,6 +39,38 @@ TEST(Spring6, CoincidentFramesHaveZeroEnergyAndForce) {
   EXPECT_GT(s.hessian.norm(), 1.0);
 }
 
+// The Gauss-Newton Hessian is J^T K J of the residual Jacobian: check J against central
+// differences of the residual through the body pose update t += u, R <- R exp([w]x), and
+// that the gradient is J^T K r.
+TEST(Spring6, ResidualJacobianMatchesFiniteDifferences) {
+  test::Random rnd(45);
+  Vector6d k;
+  k << 1e5, 2e5, 3e4, 10.0, 2e3, 5e2;
+  const double h = 1e-6;
+  for (int trial = 0; trial < 6; ++trial) {
+    const Pose X1 = rnd.pose(), X1A = rnd.pose(0.05), X2 = rnd.pose(), X2B = rnd.pose(0.05, 0.8);
+    const Spring6Result s = spring6(X1, X1A, X2, X2B, k, DerivativeOrder::kGaussNewton);
+    Eigen::Matrix<double, 6, 12> fd;
+    for (int i = 0; i < 12; ++i) {
+      Vector6d r[2];
+      for (int sign = 0; sign < 2; ++sign) {
+        Pose Y1 = X1, Y2 = X2;
+        const double e = sign == 0 ? h : -h;
+        Pose& Y = i < 6 ? Y1 : Y2;
+        const int j = i % 6;
+        if (j < 3) Y.t(j) += e;
+        else Y.R = Y.R * exp_so3(e * Eigen::Vector3d::Unit(j - 3));
+        r[sign] = spring6_residual(Y1 * X1A, Y2 * X2B);
+      }
+      fd.col(i) = (r[0] - r[1]) / (2 * h);
+    }
+    ASSERT_GT(s.residual_jacobian.norm(), 0.0);
+    EXPECT_LT((s.residual_jacobian - fd).norm(), 1e-6 * fd.norm()) << "analytic\n" << s.residual_jacobian << "\nfd\n" << fd;
+    const Vector6d r = spring6_residual(X1 * X1A, X2 * X2B);
+    EXPECT_LT((s.gradient - s.residual_jacobian.transpose() * k.cwiseProduct(r)).norm(), 1e-9 * s.gradient.norm());
+  }
+}
+
 TEST(Spring6, GaussNewtonHessianIsPsdAndExactAtZeroResidual) {
   test::Random rnd(44);
   Vector6d k;
