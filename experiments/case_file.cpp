@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/errors.h"
+#include "experiments/json_reader.h"
 #include "meshing/template_generator.h"
 
 namespace torsomorph {
@@ -31,43 +32,11 @@ std::vector<std::string> CaseFile::levels() const {
 
 namespace {
 
-class Parser {
+// The case format's own pieces on top of the shared reader.
+class Parser : public JsonReader {
  public:
-  explicit Parser(std::string file) : file_(std::move(file)) {}
+  using JsonReader::JsonReader;
 
-  [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
-    throw InputError(file_, path, problem);
-  }
-
-  static std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
-  static std::string index(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
-
-  const json& object(const json& j, const std::string& path) const {
-    if (!j.is_object()) fail(path, "must be an object");
-    return j;
-  }
-  /// Rejects keys outside `allowed` (typos would otherwise be silently ignored).
-  void only(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      bool ok = false;
-      for (const char* a : allowed) ok = ok || it.key() == a;
-      if (!ok) fail(join(path, it.key()), "unknown key");
-    }
-  }
-  const json& required(const json& j, const std::string& key, const std::string& path) const {
-    if (!j.contains(key)) fail(join(path, key), "is required but missing");
-    return j.at(key);
-  }
-  double number(const json& j, const std::string& path) const {
-    if (!j.is_number()) fail(path, "must be a number");
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) fail(path, "must be a finite number");
-    return v;
-  }
-  std::string text(const json& j, const std::string& path) const {
-    if (!j.is_string()) fail(path, "must be a string");
-    return j.get<std::string>();
-  }
   Pixel pixel(const json& j, const std::string& path) const {
     if (!j.is_array() || j.size() != 2) fail(path, "must be a pixel [u, v]");
     return {number(j[0], index(path, 0)), number(j[1], index(path, 1))};
@@ -124,7 +93,7 @@ class Parser {
     return v;
   }
 
-  CaseFile parse(const json& root) const {
+  CaseFile read(const json& root) const {
     CaseFile c;
     object(root, "");
     only(root, "", {"format", "id", "subject", "radiographs", "vertebrae", "pelvis", "rib_cage_width", "curves", "measurements"});
@@ -217,8 +186,7 @@ class Parser {
       c.rib_cage_width = w;
     }
     if (root.contains("curves")) {
-      const json& cs = root["curves"];
-      if (!cs.is_array()) fail("curves", "must be an array");
+      const json& cs = array(root["curves"], "curves");
       for (size_t i = 0; i < cs.size(); ++i) {
         const std::string path = index("curves", i);
         const json& cj = object(cs[i], path);
@@ -257,22 +225,13 @@ class Parser {
     }
     return c;
   }
-
- private:
-  std::string file_;
 };
 
 }  // namespace
 
 CaseFile parse_case(const std::string& text, const std::filesystem::path& name) {
   Parser p(name.string());
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::exception& e) {  // syntax errors and number overflow (JSON has no infinity)
-    p.fail("", std::string("is not valid JSON (") + e.what() + ")");
-  }
-  CaseFile c = p.parse(root);
+  CaseFile c = p.read(p.parse(text));
   c.path = name;
   return c;
 }

@@ -2,8 +2,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "core/errors.h"
+#include "experiments/json_reader.h"
 
 namespace torsomorph {
 
@@ -16,33 +18,18 @@ json row(const WeightRow& r) {
           {"rotation_Nm_per_rad", {r.rotation.x(), r.rotation.y(), r.rotation.z()}}};
 }
 
-struct Reader {
-  std::string file;
-  [[noreturn]] void fail(const std::string& path, const std::string& what) const { throw InputError(file, path, what); }
-  void only(const json& j, const std::string& path, std::initializer_list<const char*> keys) const {
-    if (!j.is_object()) fail(path, "must be an object");
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      bool ok = false;
-      for (const char* k : keys) ok = ok || it.key() == k;
-      if (!ok) fail(path.empty() ? it.key() : path + "." + it.key(), "unknown key");
-    }
-  }
-  double number(const json& j, const std::string& path, double lo, double hi) const {
-    if (!j.is_number() || !std::isfinite(j.get<double>())) fail(path, "must be a finite number");
-    const double v = j.get<double>();
-    if (v < lo || v > hi) fail(path, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
-    return v;
-  }
-  Eigen::Vector3d triple(const json& j, const std::string& path) const {
-    if (!j.is_array() || j.size() != 3) fail(path, "must be three numbers");
-    Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) v(i) = number(j[static_cast<size_t>(i)], path + "[" + std::to_string(i) + "]", 0.0, 1e15);
+// Weights are numbers in [0, 1e15]; everything else through the shared reader.
+struct Reader : JsonReader {
+  using JsonReader::JsonReader;
+  Eigen::Vector3d weights(const json& j, const std::string& path) const {
+    const Eigen::Vector3d v = vector3(j, path);
+    for (int i = 0; i < 3; ++i) number(j[static_cast<size_t>(i)], index(path, static_cast<size_t>(i)), 0.0, 1e15);
     return v;
   }
   void row(const json& j, const std::string& path, WeightRow& r) const {
     only(j, path, {"translation_N_per_m", "rotation_Nm_per_rad"});
-    if (j.contains("translation_N_per_m")) r.translation = triple(j["translation_N_per_m"], path + ".translation_N_per_m");
-    if (j.contains("rotation_Nm_per_rad")) r.rotation = triple(j["rotation_Nm_per_rad"], path + ".rotation_Nm_per_rad");
+    if (j.contains("translation_N_per_m")) r.translation = weights(j["translation_N_per_m"], path + ".translation_N_per_m");
+    if (j.contains("rotation_Nm_per_rad")) r.rotation = weights(j["rotation_Nm_per_rad"], path + ".rotation_Nm_per_rad");
   }
 };
 
@@ -68,7 +55,7 @@ json to_json(const FitParams& p) {
 }
 
 FitParams fit_params_from_json(const json& j, const std::string& file) {
-  Reader rd{file};
+  const Reader rd(file);
   FitParams p;
   rd.only(j, "", {"format", "weights", "joints", "materials", "solver"});
   if (j.contains("format") && j["format"] != "torsomorph-params/1") rd.fail("format", "must be \"torsomorph-params/1\"");
@@ -108,7 +95,7 @@ FitParams fit_params_from_json(const json& j, const std::string& file) {
     if (s.contains("energy_tolerance")) p.solver.energy_tolerance = rd.number(s["energy_tolerance"], "solver.energy_tolerance", 0.0, 1.0);
     if (s.contains("step_tolerance")) p.solver.step_tolerance = rd.number(s["step_tolerance"], "solver.step_tolerance", 0.0, 1.0);
     if (s.contains("hessian")) {
-      const std::string h = s["hessian"].is_string() ? s["hessian"].get<std::string>() : "";
+      const std::string h = rd.text(s["hessian"], "solver.hessian");
       if (h == "adaptive") p.solver.hessian = HessianMode::kAdaptive;
       else if (h == "exact") p.solver.hessian = HessianMode::kExact;
       else if (h == "projected") p.solver.hessian = HessianMode::kProjected;
@@ -120,14 +107,10 @@ FitParams fit_params_from_json(const json& j, const std::string& file) {
 
 FitParams read_fit_params(const std::filesystem::path& file) {
   std::ifstream in(file);
-  if (!in) throw InputError(file.string(), "", "cannot be read");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError(file.string(), "", std::string("is not valid JSON (") + e.what() + ")");
-  }
-  return fit_params_from_json(j, file.string());
+  if (!in) throw InputError(file.string(), "", "cannot be read (no such file or no permission)");
+  std::stringstream text;
+  text << in.rdbuf();
+  return fit_params_from_json(JsonReader(file.string()).parse(text.str()), file.string());
 }
 
 }  // namespace torsomorph

@@ -3,11 +3,13 @@
 #include <cmath>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "core/errors.h"
 #include "core/so3.h"
+#include "experiments/json_reader.h"
 #include "experiments/output_dir.h"
 #include "experiments/template_svg.h"
 #include "meshing/vtk_io.h"
@@ -29,40 +31,24 @@ json pose_json(const Pose& X) {
           {"rotation_vector_deg", vec(log_so3(X.R) * 180.0 / 3.14159265358979323846)}};
 }
 
-// Reading with errors that name the file and the JSON path.
-struct Reader {
-  std::string file;
-  [[noreturn]] void fail(const std::string& path, const std::string& problem) const { throw InputError(file, path, problem); }
-  const json& at(const json& j, const std::string& key, const std::string& path) const {
-    if (!j.is_object() || !j.contains(key)) fail(path.empty() ? key : path + "." + key, "is missing");
-    return j.at(key);
-  }
+// The template format's pieces on top of the shared reader: keyed look-ups and poses.
+struct Reader : JsonReader {
+  using JsonReader::JsonReader;
+  const json& at(const json& j, const std::string& key, const std::string& path) const { return required(j, key, path); }
   double number(const json& j, const std::string& key, const std::string& path) const {
-    const json& v = at(j, key, path);
-    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(path + "." + key, "must be a finite number");
-    return v.get<double>();
+    return JsonReader::number(at(j, key, path), join(path, key));
   }
   std::string text(const json& j, const std::string& key, const std::string& path) const {
-    const json& v = at(j, key, path);
-    if (!v.is_string()) fail(path + "." + key, "must be a string");
-    return v.get<std::string>();
+    return JsonReader::text(at(j, key, path), join(path, key));
   }
-  Eigen::Vector3d vector(const json& v, const std::string& path) const {
-    if (!v.is_array() || v.size() != 3) fail(path, "must be an array of 3 numbers");
-    Eigen::Vector3d x;
-    for (int i = 0; i < 3; ++i) {
-      if (!v[static_cast<size_t>(i)].is_number()) fail(path + "[" + std::to_string(i) + "]", "must be a number");
-      x(i) = v[static_cast<size_t>(i)].get<double>();
-    }
-    if (!x.allFinite()) fail(path, "must be finite");
-    return x;
-  }
+  using JsonReader::number;
+  using JsonReader::text;
   Pose pose(const json& j, const std::string& path) const {
     Pose X;
-    X.t = vector(at(j, "origin_mm", path), path + ".origin_mm");
+    X.t = vector3(at(j, "origin_mm", path), path + ".origin_mm");
     const json& R = at(j, "rotation", path);
     if (!R.is_array() || R.size() != 3) fail(path + ".rotation", "must be 3 rows of 3 numbers");
-    for (int i = 0; i < 3; ++i) X.R.row(i) = vector(R[static_cast<size_t>(i)], path + ".rotation[" + std::to_string(i) + "]");
+    for (int i = 0; i < 3; ++i) X.R.row(i) = vector3(R[static_cast<size_t>(i)], index(path + ".rotation", static_cast<size_t>(i)));
     if ((X.R.transpose() * X.R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || X.R.determinant() < 0.0) {
       fail(path + ".rotation", "is not a rotation matrix");
     }
@@ -168,28 +154,29 @@ void write_template(const TorsoTemplate& tpl, const fs::path& dir) {
 
 TorsoTemplate read_template(const fs::path& dir) {
   const fs::path jfile = dir / "template.json";
-  Reader rd{jfile.string()};
+  const Reader rd(jfile.string());
   if (!fs::is_directory(dir)) throw InputError(dir.string(), "", "is not a template folder");
   if (!fs::exists(jfile)) throw InputError(jfile.string(), "", "no such file");
-  json j;
-  try {
-    std::ifstream in(jfile);
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    rd.fail("", std::string("is not valid JSON: ") + e.what());
-  }
+  std::ifstream in(jfile);
+  std::stringstream text;
+  text << in.rdbuf();
+  const json j = rd.parse(text.str());
+  rd.object(j, "");
   if (rd.text(j, "format", "") != "torsomorph-template/1") rd.fail("format", "must be \"torsomorph-template/1\"");
   TorsoTemplate t;
-  t.generator = j.value("generator", "custom");
-  if (j.contains("parameters") && j["parameters"].is_object()) {
-    const json& p = j["parameters"];
-    t.parameters.age_years = p.value("age_years", t.parameters.age_years);
-    t.parameters.stature_mm = p.value("stature_mm", t.parameters.stature_mm);
-    t.parameters.rib_cage_width_mm = p.value("rib_cage_width_mm", t.parameters.rib_cage_width_mm);
-    t.parameters.kyphosis_deg = p.value("kyphosis_deg", t.parameters.kyphosis_deg);
-    t.parameters.lordosis_deg = p.value("lordosis_deg", t.parameters.lordosis_deg);
-    t.parameters.resolution = p.value("resolution", t.parameters.resolution);
-    t.parameters.max_tet_volume_mm3 = p.value("max_tet_volume_mm3", t.parameters.max_tet_volume_mm3);
+  t.generator = j.contains("generator") ? rd.text(j["generator"], "generator") : "custom";
+  if (j.contains("parameters")) {
+    const json& p = rd.object(j["parameters"], "parameters");
+    auto param = [&](const char* key, double& v) {
+      if (p.contains(key)) v = rd.number(p[key], std::string("parameters.") + key);
+    };
+    param("age_years", t.parameters.age_years);
+    param("stature_mm", t.parameters.stature_mm);
+    param("rib_cage_width_mm", t.parameters.rib_cage_width_mm);
+    param("kyphosis_deg", t.parameters.kyphosis_deg);
+    param("lordosis_deg", t.parameters.lordosis_deg);
+    param("max_tet_volume_mm3", t.parameters.max_tet_volume_mm3);
+    if (p.contains("resolution")) t.parameters.resolution = rd.text(p["resolution"], "parameters.resolution");
   }
   auto surface = [&](const std::string& rel, const std::string& path) {
     const fs::path f = dir / rel;
@@ -204,8 +191,8 @@ TorsoTemplate read_template(const fs::path& dir) {
     if (!(signed_volume(m) > 0.0)) throw InputError(f.string(), path, "broken mesh: encloses a negative volume");
     return m;
   };
-  const json& bones = rd.at(j, "bones", "");
-  if (!bones.is_array() || bones.empty()) rd.fail("bones", "must be a non-empty array");
+  const json& bones = rd.array(rd.at(j, "bones", ""), "bones");
+  if (bones.empty()) rd.fail("bones", "must not be empty");
   std::set<std::string> names;
   for (size_t i = 0; i < bones.size(); ++i) {
     const std::string path = "bones[" + std::to_string(i) + "]";
@@ -216,18 +203,19 @@ TorsoTemplate read_template(const fs::path& dir) {
     b.frame = rd.pose(rd.at(bones[i], "frame", path), path + ".frame");
     b.surface = surface(rd.text(bones[i], "surface", path), path + ".surface");
     if (bones[i].contains("cores")) {
-      for (size_t c = 0; c < bones[i]["cores"].size(); ++c) {
-        b.cores.push_back(surface(bones[i]["cores"][c].get<std::string>(), path + ".cores[" + std::to_string(c) + "]"));
+      const json& cores = rd.array(bones[i]["cores"], path + ".cores");
+      for (size_t c = 0; c < cores.size(); ++c) {
+        const std::string cp = rd.index(path + ".cores", c);
+        b.cores.push_back(surface(rd.text(cores[c], cp), cp));
       }
     }
     if (bones[i].contains("anchors_mm")) {
-      for (size_t a = 0; a < bones[i]["anchors_mm"].size(); ++a) {
-        b.anchors.push_back(rd.vector(bones[i]["anchors_mm"][a], path + ".anchors_mm[" + std::to_string(a) + "]"));
-      }
+      const json& anchors = rd.array(bones[i]["anchors_mm"], path + ".anchors_mm");
+      for (size_t a = 0; a < anchors.size(); ++a) b.anchors.push_back(rd.vector3(anchors[a], rd.index(path + ".anchors_mm", a)));
     }
     t.bones.push_back(std::move(b));
   }
-  const json& joints = rd.at(j, "joints", "");
+  const json& joints = rd.array(rd.at(j, "joints", ""), "joints");
   for (size_t i = 0; i < joints.size(); ++i) {
     const std::string path = "joints[" + std::to_string(i) + "]";
     TemplateJoint jt;
@@ -243,24 +231,24 @@ TorsoTemplate read_template(const fs::path& dir) {
     }
     jt.frame = rd.pose(rd.at(joints[i], "frame", path), path + ".frame");
     const json& st = rd.at(joints[i], "stiffness", path);
-    jt.stiffness << rd.vector(rd.at(st, "translation_N_per_m", path + ".stiffness"), path + ".stiffness.translation_N_per_m"),
-        rd.vector(rd.at(st, "rotation_Nm_per_rad", path + ".stiffness"), path + ".stiffness.rotation_Nm_per_rad");
+    jt.stiffness << rd.vector3(rd.at(st, "translation_N_per_m", path + ".stiffness"), path + ".stiffness.translation_N_per_m"),
+        rd.vector3(rd.at(st, "rotation_Nm_per_rad", path + ".stiffness"), path + ".stiffness.rotation_Nm_per_rad");
     if (jt.stiffness.minCoeff() < 0.0) rd.fail(path + ".stiffness", "must not be negative");
-    jt.replaces_tissue = joints[i].value("replaces_tissue", false);
-    jt.source = joints[i].value("source", "");
+    if (joints[i].contains("replaces_tissue")) jt.replaces_tissue = rd.boolean(joints[i]["replaces_tissue"], path + ".replaces_tissue");
+    if (joints[i].contains("source")) jt.source = rd.text(joints[i]["source"], path + ".source");
     t.joints.push_back(jt);
   }
-  const json& landmarks = rd.at(j, "landmarks", "");
+  const json& landmarks = rd.array(rd.at(j, "landmarks", ""), "landmarks");
   for (size_t i = 0; i < landmarks.size(); ++i) {
     const std::string path = "landmarks[" + std::to_string(i) + "]";
     Landmark l;
     l.name = rd.text(landmarks[i], "name", path);
     l.bone = rd.text(landmarks[i], "bone", path);
     if (!names.count(l.bone)) rd.fail(path + ".bone", "names unknown bone '" + l.bone + "'");
-    l.position = rd.vector(rd.at(landmarks[i], "position_mm", path), path + ".position_mm");
-    if (landmarks[i].contains("normal")) l.normal = rd.vector(landmarks[i]["normal"], path + ".normal");
-    l.width = landmarks[i].value("width_mm", 0.0);
-    l.depth = landmarks[i].value("depth_mm", 0.0);
+    l.position = rd.vector3(rd.at(landmarks[i], "position_mm", path), path + ".position_mm");
+    if (landmarks[i].contains("normal")) l.normal = rd.vector3(landmarks[i]["normal"], path + ".normal");
+    if (landmarks[i].contains("width_mm")) l.width = rd.number(landmarks[i]["width_mm"], path + ".width_mm");
+    if (landmarks[i].contains("depth_mm")) l.depth = rd.number(landmarks[i]["depth_mm"], path + ".depth_mm");
     t.landmarks.push_back(l);
   }
   // The landmarks metrics.md needs, for every bone of the template that carries them.
@@ -275,6 +263,7 @@ TorsoTemplate read_template(const fs::path& dir) {
     }
   }
   if (j.contains("materials")) {
+    rd.array(j["materials"], "materials");
     for (size_t i = 0; i < j["materials"].size(); ++i) {
       const std::string path = "materials[" + std::to_string(i) + "]";
       t.tissue.materials.push_back({rd.text(j["materials"][i], "name", path), rd.number(j["materials"][i], "youngs_modulus_Pa", path),
@@ -282,22 +271,25 @@ TorsoTemplate read_template(const fs::path& dir) {
     }
   }
   if (j.contains("regions")) {
+    rd.array(j["regions"], "regions");
     for (size_t i = 0; i < j["regions"].size(); ++i) {
       const std::string path = "regions[" + std::to_string(i) + "]";
       const json& r = j["regions"][i];
       TissueRegion reg;
       reg.name = rd.text(r, "name", path);
-      reg.material = r.value("material", 1);
-      if (r.contains("bones") && r["bones"].size() == 2) {
-        reg.bone_a = r["bones"][0].get<std::string>();
-        reg.bone_b = r["bones"][1].get<std::string>();
+      if (r.contains("material")) reg.material = static_cast<int>(rd.number(r["material"], path + ".material", 0, 100));
+      if (r.contains("bones")) {
+        const json& rb = rd.array(r["bones"], path + ".bones");
+        if (rb.size() != 2) rd.fail(path + ".bones", "must name two bones");
+        reg.bone_a = rd.text(rb[0], path + ".bones[0]");
+        reg.bone_b = rd.text(rb[1], path + ".bones[1]");
       }
       reg.surface = surface(rd.text(r, "surface", path), path + ".surface");
       t.tissue.regions.push_back(std::move(reg));
     }
   }
   if (j.contains("tissue")) {
-    const json& tj = j["tissue"];
+    const json& tj = rd.object(j["tissue"], "tissue");
     const fs::path vtu = dir / rd.text(tj, "mesh", "tissue");
     TetGrid g;
     try {
@@ -307,8 +299,8 @@ TorsoTemplate read_template(const fs::path& dir) {
     }
     t.tissue.mesh.nodes = g.points;
     t.tissue.mesh.tets = g.tets;
-    const DataField* region = g.cell_field(tj.value("region_field", "region"));
-    const DataField* bone = g.point_field(tj.value("node_bone_field", "bone"));
+    const DataField* region = g.cell_field(tj.contains("region_field") ? rd.text(tj["region_field"], "tissue.region_field") : "region");
+    const DataField* bone = g.point_field(tj.contains("node_bone_field") ? rd.text(tj["node_bone_field"], "tissue.node_bone_field") : "bone");
     if (!region) throw InputError(vtu.string(), "tissue.region_field", "cell data 'region' is missing");
     if (!bone) throw InputError(vtu.string(), "tissue.node_bone_field", "point data 'bone' is missing");
     t.tissue.mesh.region = region->values.row(0).transpose().cast<int>();
@@ -325,7 +317,7 @@ TorsoTemplate read_template(const fs::path& dir) {
         throw InputError(vtu.string(), "tissue.region_field", "element " + std::to_string(e) + " has a region without material");
       }
     }
-    if (tj.contains("skin")) t.tissue.skin = surface(tj["skin"].get<std::string>(), "tissue.skin");
+    if (tj.contains("skin")) t.tissue.skin = surface(rd.text(tj["skin"], "tissue.skin"), "tissue.skin");
   }
   return t;
 }

@@ -100,6 +100,23 @@ TEST(TemplateIo, RefusesBrokenMeshesUnknownBonesAndMissingLandmarks) {
   }
   save(dir, j);
   expect_refused(dir, "missing landmark 'rib_L4.neck'");
+  // Wrong types are input errors with their path, not library exceptions.
+  j = good;
+  j["landmarks"][2]["width_mm"] = "wide";
+  save(dir, j);
+  expect_refused(dir, "template.json: landmarks[2].width_mm: must be a number");
+  j = good;
+  j["bones"][0]["cores"] = {42};
+  save(dir, j);
+  expect_refused(dir, "template.json: bones[0].cores[0]: must be a string");
+  j = good;
+  j["joints"][0]["replaces_tissue"] = "yes";
+  save(dir, j);
+  expect_refused(dir, "template.json: joints[0].replaces_tissue: must be true or false");
+  j = good;
+  j["joints"] = {{"name", "x"}};
+  save(dir, j);
+  expect_refused(dir, "template.json: joints: must be an array");
   j = good;
   j["format"] = "something/2";
   save(dir, j);

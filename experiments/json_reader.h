@@ -1,0 +1,43 @@
+#pragma once
+/// @file
+/// Reading user JSON (cases, templates, parameters) with errors that name the file, the
+/// JSON path and the problem (InputError), shared by every format of the project.
+
+#include <initializer_list>
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace torsomorph {
+
+class JsonReader {
+ public:
+  explicit JsonReader(std::string file) : file_(std::move(file)) {}
+  const std::string& file() const { return file_; }
+
+  [[noreturn]] void fail(const std::string& path, const std::string& problem) const;
+  /// "a.b" from ("a", "b"); "b" from ("", "b").
+  static std::string join(const std::string& path, const std::string& key);
+  /// "a[3]".
+  static std::string index(const std::string& path, size_t i);
+
+  /// Parses text; a syntax error or a number JSON cannot hold is "is not valid JSON".
+  nlohmann::json parse(const std::string& text) const;
+
+  const nlohmann::json& object(const nlohmann::json& j, const std::string& path) const;
+  const nlohmann::json& array(const nlohmann::json& j, const std::string& path) const;
+  /// Refuses keys outside `allowed` (a typo would otherwise be ignored silently).
+  void only(const nlohmann::json& j, const std::string& path, std::initializer_list<const char*> allowed) const;
+  const nlohmann::json& required(const nlohmann::json& j, const std::string& key, const std::string& path) const;
+  double number(const nlohmann::json& j, const std::string& path) const;  ///< finite
+  double number(const nlohmann::json& j, const std::string& path, double lo, double hi) const;
+  std::string text(const nlohmann::json& j, const std::string& path) const;
+  bool boolean(const nlohmann::json& j, const std::string& path) const;
+  Eigen::Vector3d vector3(const nlohmann::json& j, const std::string& path) const;
+
+ private:
+  std::string file_;
+};
+
+}  // namespace torsomorph
