@@ -204,8 +204,8 @@ int run_fit(const FitOptions& o) {
 
   // ---- Metrics ---------------------------------------------------------------------------
   t0 = Clock::now();
-  const std::vector<Landmark> landmarks = moved_landmarks(placed, q);
   const TorsoTemplate moved = moved_template(placed, q);
+  const std::vector<Landmark>& landmarks = moved.landmarks;
   std::map<std::string, const TriangleMesh*> surfaces;
   for (const TemplateBone& b : moved.bones) surfaces[b.name] = &b.surface;
   const json metrics = compute_metrics(landmarks, surfaces);

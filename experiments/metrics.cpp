@@ -81,6 +81,10 @@ nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks) {
     if (level >= 1 && level <= 10 && c.cobb_deg > mt) mt = c.cobb_deg, mt_apex = c.apex, main_thoracic = &c;
     if (level >= 11 && level <= 15 && c.cobb_deg > tll) tll = c.cobb_deg, tll_apex = c.apex;
   }
+  for (size_t k = 0; k < curves.size(); ++k) {
+    cj[k]["main_thoracic"] = &curves[k] == main_thoracic;
+    cj[k]["thoracolumbar_lumbar"] = tll_apex >= 0 && curves[k].apex == tll_apex && curves[k].cobb_deg == tll;
+  }
   m["curves"] = cj;
   const bool s1 = has("pelvis.S1");
   if (mt >= 0.0) {
@@ -166,8 +170,7 @@ nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks, const std
   if (m.contains("MT_Cobb_deg")) {
     std::string apex, side;
     for (const auto& c : m["curves"]) {
-      const int level = level_index(c["apex"].get<std::string>());
-      if (level >= 1 && level <= 10 && std::abs(c["cobb_deg"].get<double>() - m["MT_Cobb_deg"].get<double>()) < 1e-12) {
+      if (c["main_thoracic"].get<bool>()) {
         apex = c["apex"];
         side = c["convex_side"];
       }

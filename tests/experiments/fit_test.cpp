@@ -72,6 +72,9 @@ TEST(Fit, RightThoracicLeftLumbarWithSoftTissueReproducesTheSpineAndWritesReadab
     EXPECT_TRUE(m["metrics"].contains(k)) << k;
   }
   EXPECT_TRUE(m["model"]["soft_tissue"].get<bool>());
+  int main_thoracic = 0;
+  for (const json& c : m["model_curves"]) main_thoracic += c["main_thoracic"].get<bool>();
+  EXPECT_EQ(main_thoracic, 1);
   // A right thoracic curve: the apex moves towards the convex chest wall.
   EXPECT_LT(m["metrics"]["AVBR"].get<double>(), 1.0);
   const torsomorph::TetGrid t = torsomorph::read_vtu(out / "tissue.vtu");
