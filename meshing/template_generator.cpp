@@ -165,6 +165,55 @@ const Landmark* TorsoTemplate::landmark(const std::string& name) const {
 
 namespace {
 
+// Vertebra dimensions scaled to the stature.
+std::vector<VertebraSize> spine_sizes(const TemplateParameters& params) {
+  const double s = params.stature_mm / kAdultStature;
+  std::vector<VertebraSize> size(17);
+  for (int i = 0; i < 17; ++i) {
+    size[static_cast<size_t>(i)] = vertebra_size(i);
+    VertebraSize& v = size[static_cast<size_t>(i)];
+    for (double* x : {&v.height, &v.width, &v.depth, &v.canal_width, &v.canal_depth, &v.pedicle_width,
+                      &v.spinous_length, &v.transverse_reach}) {
+      *x *= s;
+    }
+  }
+  return size;
+}
+
+// Vertebra frames: tilt of each superior axis about x (positive = tipped posteriorly):
+// kyphosis spread evenly from T1 (-k/2) to T12 (+k/2), lordosis from T12 to L5 (k/2 - l);
+// centres one body half-height + disc + half-height apart; L5 centre at the origin.
+std::vector<Pose> spine_frames(const TemplateParameters& params, const std::vector<VertebraSize>& size) {
+  const double s = params.stature_mm / kAdultStature;
+  const double k = params.kyphosis_deg * kDeg, l = params.lordosis_deg * kDeg;
+  std::vector<double> tilt(17);
+  for (int i = 0; i < 17; ++i) tilt[static_cast<size_t>(i)] = i <= 11 ? -0.5 * k + k * i / 11.0 : 0.5 * k - l * (i - 11) / 5.0;
+  std::vector<Pose> frame(17);
+  Vector3d p = Vector3d::Zero();
+  for (int i = 0; i < 17; ++i) {
+    frame[static_cast<size_t>(i)].R = exp_so3(Vector3d(-tilt[static_cast<size_t>(i)], 0.0, 0.0));
+    frame[static_cast<size_t>(i)].t = p;
+    if (i < 16) {
+      const double mid = 0.5 * (tilt[static_cast<size_t>(i)] + tilt[static_cast<size_t>(i + 1)]);
+      const Vector3d down = exp_so3(Vector3d(-mid, 0.0, 0.0)) * Vector3d(0.0, -1.0, 0.0);
+      const double seg = 0.5 * size[static_cast<size_t>(i)].height + disc_height(i) * s + 0.5 * size[static_cast<size_t>(i + 1)].height;
+      p += seg * down;
+    }
+  }
+  const Vector3d shift = -frame[16].t;
+  for (Pose& X : frame) X.t += shift;
+  return frame;
+}
+
+}  // namespace
+
+std::vector<Pose> template_spine_frames(const TemplateParameters& params) {
+  validate(params);
+  return spine_frames(params, spine_sizes(params));
+}
+
+namespace {
+
 // Pump-handle angle of rib k: the head-to-distal-end chord measured from the downward
 // vertical in the sagittal plane, 55 deg at rib 1 rising to 67 deg at rib 10 (generic adult
 // model; anatomy-reference), 69 deg for the floating ribs.
@@ -611,37 +660,8 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
 
   // ---- Spine: centres and frames on a healthy sagittal profile --------------------------
   say("spine");
-  std::vector<VertebraSize> size(17);
-  for (int i = 0; i < 17; ++i) {
-    size[static_cast<size_t>(i)] = vertebra_size(i);
-    VertebraSize& v = size[static_cast<size_t>(i)];
-    for (double* x : {&v.height, &v.width, &v.depth, &v.canal_width, &v.canal_depth, &v.pedicle_width,
-                      &v.spinous_length, &v.transverse_reach}) {
-      *x *= s;
-    }
-  }
-  // Tilt of each superior axis about x (positive = tipped posteriorly): kyphosis spread
-  // evenly from T1 (-k/2) to T12 (+k/2), lordosis from T12 to L5 (k/2 - l).
-  const double k = params.kyphosis_deg * kDeg, l = params.lordosis_deg * kDeg;
-  std::vector<double> tilt(17);
-  for (int i = 0; i < 17; ++i) tilt[static_cast<size_t>(i)] = i <= 11 ? -0.5 * k + k * i / 11.0 : 0.5 * k - l * (i - 11) / 5.0;
-  std::vector<Pose> frame(17);
-  {
-    Vector3d p = Vector3d::Zero();
-    for (int i = 0; i < 17; ++i) {
-      frame[static_cast<size_t>(i)].R = exp_so3(Vector3d(-tilt[static_cast<size_t>(i)], 0.0, 0.0));
-      frame[static_cast<size_t>(i)].t = p;
-      if (i < 16) {
-        const double mid = 0.5 * (tilt[static_cast<size_t>(i)] + tilt[static_cast<size_t>(i + 1)]);
-        const Vector3d down = exp_so3(Vector3d(-mid, 0.0, 0.0)) * Vector3d(0.0, -1.0, 0.0);
-        const double seg = 0.5 * size[static_cast<size_t>(i)].height + disc_height(i) * s + 0.5 * size[static_cast<size_t>(i + 1)].height;
-        p += seg * down;
-      }
-    }
-    // Put the L5 centre at the origin.
-    const Vector3d shift = -frame[16].t;
-    for (Pose& X : frame) X.t += shift;
-  }
+  const std::vector<VertebraSize> size = spine_sizes(params);
+  const std::vector<Pose> frame = spine_frames(params, size);
 
   // ---- Vertebrae ----------------------------------------------------------------------
   say("vertebrae");

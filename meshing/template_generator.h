@@ -21,6 +21,10 @@ using ProgressCallback = std::function<void(const std::string&)>;
 TorsoTemplate generate_template(const TemplateParameters& parameters, bool with_tissue = true,
                                 const ProgressCallback& progress = {});
 
+/// The vertebra frames T1..L5 of the built-in template at rest [mm] (L5 centre at the
+/// origin; x left, y along the superior endplate normal, z anterior), without surfaces.
+std::vector<Pose> template_spine_frames(const TemplateParameters& parameters);
+
 /// The vertebra names T1..T12, L1..L5.
 const std::vector<std::string>& template_vertebra_names();
 
