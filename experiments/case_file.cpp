@@ -9,12 +9,46 @@
 #include <nlohmann/json.hpp>
 
 #include "core/errors.h"
+#include "experiments/input_file.h"
 #include "experiments/json_reader.h"
+#include "experiments/metrics.h"
 #include "meshing/template_generator.h"
 
 namespace torsomorph {
 
 using nlohmann::json;
+
+namespace {
+
+// Physical bounds of a case, wide enough for any patient a radiograph shows and narrow
+// enough to stop a typo before it reaches the solver.
+// Radiograph pixels are about 0.1 to 0.5 mm (digital radiography, EOS 0.18 mm); 0.01 and 5
+// leave room for scanned films and down-sampled images.
+constexpr double kMinMmPerPx = 0.01, kMaxMmPerPx = 5.0;
+constexpr double kMaxRulerMm = 3000.0;
+// No radiograph, stitched or not, is a million pixels across.
+constexpr double kMaxPixel = 1e6;
+// Centre-to-centre distance of neighbouring vertebrae: body height plus disc, from about
+// 17 mm at T1 to 35 mm at L4 in adults (Panjabi et al. 1991/1992 body heights 14-24 mm,
+// discs 3-11 mm; shared/data/anatomy-reference.md), about 0.7 of that at 8 years. Mean
+// spacings outside [8, 60] mm are a wrong scale, not a patient.
+constexpr double kMinLevelSpacingMm = 8.0, kMaxLevelSpacingMm = 60.0;
+// Lateral or sagittal distance of a vertebra centre from the median of the annotated
+// centres: apical translations of severe curves stay under 150 mm.
+constexpr double kMaxCentreOffsetMm = 250.0;
+// Endplate lines: endplates are 25 to 50 mm wide (Panjabi); tilts stay below 45 deg even in
+// severe curves, and the sacral slope, the steepest, rarely passes 60 deg.
+constexpr double kMinEndplateMm = 5.0, kMaxEndplateMm = 150.0, kMaxEndplateTiltDeg = 60.0;
+// Chest width at rib 6: about 200 to 300 mm in adolescents (shared/data/anatomy-reference.md).
+constexpr double kMinChestWidthMm = 100.0, kMaxChestWidthMm = 500.0, kMaxChestTiltDeg = 30.0;
+// Iliac crest line: pelvic width 150 to 350 mm; obliquity a few degrees.
+constexpr double kMinCrestMm = 50.0, kMaxCrestMm = 500.0, kMaxCrestTiltDeg = 45.0;
+// Ranges of measurements: angles in degrees, lengths in mm, AVBR a ratio.
+constexpr double kMaxMeasuredAngleDeg = 180.0, kMaxMeasuredLengthMm = 1000.0, kMaxRatio = 100.0;
+
+constexpr double kPi = 3.14159265358979323846;
+
+}  // namespace
 
 int level_index(const std::string& name) {
   const auto& names = template_vertebra_names();
@@ -39,7 +73,7 @@ class Parser : public JsonReader {
 
   Pixel pixel(const json& j, const std::string& path) const {
     if (!j.is_array() || j.size() != 2) fail(path, "must be a pixel [u, v]");
-    return {number(j[0], index(path, 0)), number(j[1], index(path, 1))};
+    return {number(j[0], index(path, 0), -kMaxPixel, kMaxPixel), number(j[1], index(path, 1), -kMaxPixel, kMaxPixel)};
   }
   std::array<Pixel, 2> pair(const json& j, const std::string& path, const char* what) const {
     if (!j.is_array() || j.size() != 2) fail(path, std::string("must be two pixels [[u, v], [u, v]] (") + what + ")");
@@ -65,15 +99,25 @@ class Parser : public JsonReader {
     }
     if (has_scale) {
       r.mm_per_px = number(j["mm_per_px"], join(path, "mm_per_px"));
-      if (!(r.mm_per_px > 0.0)) fail(join(path, "mm_per_px"), "must be positive, got " + std::to_string(r.mm_per_px));
+      if (!(r.mm_per_px > 0.0)) fail(join(path, "mm_per_px"), "must be positive, got " + human_number(r.mm_per_px));
+      if (r.mm_per_px < kMinMmPerPx || r.mm_per_px > kMaxMmPerPx) {
+        fail(join(path, "mm_per_px"), "is " + human_number(r.mm_per_px) + " mm per pixel; radiographs have " + human_number(kMinMmPerPx) +
+                                          " to " + human_number(kMaxMmPerPx) + " (typically 0.1 to 0.5)");
+      }
     } else {
       const std::string rp = join(path, "ruler");
       const json& ruler = object(j["ruler"], rp);
       only(ruler, rp, {"points", "length_mm"});
       const std::array<Pixel, 2> pts = pair(required(ruler, "points", rp), join(rp, "points"), "ruler");
       const double length = number(required(ruler, "length_mm", rp), join(rp, "length_mm"));
-      if (!(length > 0.0)) fail(join(rp, "length_mm"), "must be positive, got " + std::to_string(length));
+      if (!(length > 0.0)) fail(join(rp, "length_mm"), "must be positive, got " + human_number(length));
+      if (length > kMaxRulerMm) fail(join(rp, "length_mm"), "is " + human_number(length) + " mm; a ruler is at most " + human_number(kMaxRulerMm) + " mm");
       r.mm_per_px = length / (pts[0] - pts[1]).norm();
+      if (r.mm_per_px < kMinMmPerPx || r.mm_per_px > kMaxMmPerPx) {
+        fail(rp, "gives " + human_number(r.mm_per_px) + " mm per pixel (" + human_number(length) + " mm over " +
+                     human_number((pts[0] - pts[1]).norm()) + " pixels); radiographs have " + human_number(kMinMmPerPx) + " to " +
+                     human_number(kMaxMmPerPx));
+      }
       r.from_ruler = true;
     }
     const std::string o = text(required(j, orientation_key, path), join(path, orientation_key));
@@ -82,6 +126,88 @@ class Parser : public JsonReader {
     else fail(join(path, orientation_key), "must be \"image_right\" or \"image_left\", got \"" + o + "\"");
     if (j.contains("image")) r.image = text(j["image"], join(path, "image"));
     return r;
+  }
+
+  // Model-space millimetres of a pixel distance in one view.
+  static Eigen::Vector2d mm(const RadiographCalibration& r, const Pixel& a, const Pixel& b) { return r.mm_per_px * (b - a); }
+
+  // A line drawn across a structure: long enough to give a direction, short enough to be
+  // on it, and not steeper than `max_tilt_deg` from horizontal.
+  void check_line(const RadiographCalibration& r, const std::array<Pixel, 2>& p, const std::string& path, const char* what,
+                  double min_mm, double max_mm, double max_tilt_deg) const {
+    const Eigen::Vector2d d = mm(r, p[0], p[1]);
+    const double length = d.norm();
+    if (length < min_mm || length > max_mm) {
+      fail(path, std::string(what) + " is " + human_number(length) + " mm long at this scale; expected " + human_number(min_mm) + " to " +
+                     human_number(max_mm) + " mm: check the points or the scale");
+    }
+    const double tilt = std::atan2(std::abs(d.y()), std::abs(d.x())) * 180.0 / kPi;
+    if (tilt > max_tilt_deg) {
+      fail(path, std::string(what) + " is " + human_number(tilt) + " deg from horizontal, more than " + human_number(max_tilt_deg) +
+                     " deg: draw it across the structure, not along the spine");
+    }
+  }
+
+  // Distances that only make sense with the scales: a wrong scale or a stray point is
+  // refused here, by name, instead of sending the solver to metres away.
+  void check_geometry(const CaseFile& c) const {
+    const std::vector<std::string> levels = c.levels();
+    for (const char* which : {"frontal", "sagittal"}) {
+      const bool frontal = std::string(which) == "frontal";
+      if (!frontal && !c.sagittal) continue;
+      const RadiographCalibration& r = frontal ? c.frontal : *c.sagittal;
+      const std::string scale_path = std::string("radiographs.") + which + (r.from_ruler ? ".ruler" : ".mm_per_px");
+      std::vector<std::pair<std::string, Pixel>> centres;
+      for (const std::string& l : levels) {
+        const VertebraAnnotation& a = c.vertebrae.at(l);
+        const std::optional<ViewAnnotation>& v = frontal ? a.frontal : a.sagittal;
+        if (!v) continue;
+        centres.emplace_back(l, v->center);
+        check_line(r, v->endplate, "vertebrae." + l + "." + which + ".endplate", "the endplate line", kMinEndplateMm, kMaxEndplateMm,
+                   kMaxEndplateTiltDeg);
+      }
+      if (centres.size() < 2) continue;
+      const int gaps = level_index(centres.back().first) - level_index(centres.front().first);
+      const double spacing = r.mm_per_px * (centres.back().second.y() - centres.front().second.y()) / gaps;
+      if (spacing < kMinLevelSpacingMm || spacing > kMaxLevelSpacingMm) {
+        fail(scale_path, "puts the " + std::string(which) + " centres of " + centres.front().first + " and " + centres.back().first + " " +
+                             human_number(spacing * gaps) + " mm apart, " + human_number(spacing) + " mm per level; vertebrae are " +
+                             human_number(kMinLevelSpacingMm) + " to " + human_number(kMaxLevelSpacingMm) +
+                             " mm apart: check the scale (or the centres)");
+      }
+      std::vector<double> u;
+      for (const auto& [l, p] : centres) u.push_back(p.x());
+      std::nth_element(u.begin(), u.begin() + static_cast<long>(u.size() / 2), u.end());
+      const double median = u[u.size() / 2];
+      for (const auto& [l, p] : centres) {
+        const double off = r.mm_per_px * std::abs(p.x() - median);
+        if (off > kMaxCentreOffsetMm) {
+          fail("vertebrae." + l + "." + which + ".center", "lies " + human_number(off) + " mm " + (frontal ? "sideways" : "front to back") +
+                                                               " from the other centres (at most " + human_number(kMaxCentreOffsetMm) +
+                                                               " mm in any curve): check the point");
+        }
+      }
+      if (c.pelvis) {
+        const std::optional<Pixel>& s1 = frontal ? c.pelvis->sacrum_frontal : c.pelvis->sacrum_sagittal;
+        if (s1) {
+          const double off = r.mm_per_px * std::abs(s1->x() - median);
+          const double below = r.mm_per_px * (s1->y() - centres.back().second.y());
+          if (off > kMaxCentreOffsetMm || below < -kMaxLevelSpacingMm || below > 4.0 * kMaxLevelSpacingMm) {
+            fail(std::string("pelvis.") + which + ".sacrum_center",
+                 "lies " + human_number(off) + " mm sideways and " + human_number(below) + " mm below the lowest annotated centre (" +
+                     centres.back().first + "): check the point");
+          }
+        }
+      }
+    }
+    if (c.pelvis && c.pelvis->iliac_crests) {
+      check_line(c.frontal, *c.pelvis->iliac_crests, "pelvis.frontal.iliac_crests", "the iliac crest line", kMinCrestMm, kMaxCrestMm,
+                 kMaxCrestTiltDeg);
+    }
+    if (c.rib_cage_width) {
+      check_line(c.frontal, c.rib_cage_width->frontal, "rib_cage_width.frontal", "the rib-cage width line", kMinChestWidthMm,
+                 kMaxChestWidthMm, kMaxChestTiltDeg);
+    }
   }
 
   ViewAnnotation view(const json& j, const std::string& path) const {
@@ -105,7 +231,7 @@ class Parser : public JsonReader {
       only(s, "subject", {"sex", "age_years"});
       if (s.contains("sex")) c.sex = text(s["sex"], "subject.sex");
       if (s.contains("age_years")) {
-        c.age_years = number(s["age_years"], "subject.age_years");
+        c.age_years = number(s["age_years"], "subject.age_years", 0.0, 120.0);
         if (*c.age_years <= 0.0) fail("subject.age_years", "must be positive");
       }
     }
@@ -147,7 +273,7 @@ class Parser : public JsonReader {
         if (!v) continue;
         if (v->center.y() <= last_v) {
           fail("vertebrae." + l + "." + which + ".center",
-               "lies above " + last + " in the image (v = " + std::to_string(v->center.y()) +
+               "lies above " + last + " in the image (v = " + human_number(v->center.y()) +
                    "): superior must be towards smaller v; check the image orientation or the level names");
         }
         last_v = v->center.y();
@@ -178,9 +304,7 @@ class Parser : public JsonReader {
       only(r, "rib_cage_width", {"level", "frontal"});
       RibCageWidth w;
       if (r.contains("level")) {
-        const double lv = number(r["level"], "rib_cage_width.level");
-        if (lv != std::round(lv) || lv < 1 || lv > 12) fail("rib_cage_width.level", "must be a rib level 1..12");
-        w.level = static_cast<int>(lv);
+        w.level = static_cast<int>(integer(r["level"], "rib_cage_width.level", 1, 12));
       }
       w.frontal = pair(required(r, "frontal", "rib_cage_width"), "rib_cage_width.frontal", "the chest wall points");
       c.rib_cage_width = w;
@@ -221,8 +345,15 @@ class Parser : public JsonReader {
     }
     if (root.contains("measurements")) {
       const json& m = object(root["measurements"], "measurements");
-      for (auto it = m.begin(); it != m.end(); ++it) c.measurements[it.key()] = number(it.value(), "measurements." + it.key());
+      for (auto it = m.begin(); it != m.end(); ++it) {
+        const std::string path = "measurements." + it.key();
+        if (!is_metric_name(it.key())) fail(path, "is not a metric name; the names are " + metric_names_summary());
+        const char last = it.key().back();
+        const double bound = it.key() == "AVBR" ? kMaxRatio : last == 'g' ? kMaxMeasuredAngleDeg : kMaxMeasuredLengthMm;
+        c.measurements[it.key()] = number(it.value(), path, -bound, bound);
+      }
     }
+    check_geometry(c);
     return c;
   }
 };
@@ -230,18 +361,14 @@ class Parser : public JsonReader {
 }  // namespace
 
 CaseFile parse_case(const std::string& text, const std::filesystem::path& name) {
-  Parser p(name.string());
+  Parser p(display_path(name));
   CaseFile c = p.read(p.parse(text));
   c.path = name;
   return c;
 }
 
 CaseFile read_case(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string(), "", "cannot be read (no such file or no permission)");
-  std::stringstream s;
-  s << in.rdbuf();
-  return parse_case(s.str(), file);
+  return parse_case(read_input_file(file, std::size_t{64} << 20), file);
 }
 
 }  // namespace torsomorph

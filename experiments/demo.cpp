@@ -52,6 +52,10 @@ std::string draw(const SpineChain& chain, const Configuration& solved, bool fron
 }  // namespace
 
 int run_demo(const std::filesystem::path& out, const DemoOptions& options) {
+  OutputOptions out_options;
+  out_options.command = "demo";
+  out_options.alternative_suffixes = {".not-converged"};
+  OutputDir dir(out, out_options);
   SpineChain chain = make_spine_chain();
   for (int j = 0; j < chain.joints.size(); ++j) {
     chain.joints.set_stiffness(j, chain.joints.stiffness(j).scaled(options.joint_stiffness_scale));
@@ -71,8 +75,6 @@ int run_demo(const std::filesystem::path& out, const DemoOptions& options) {
   const NewtonReport report = newton_solve(energies, q, solver);
   if (!options.quiet) std::fprintf(stderr, "\n");
 
-  const std::filesystem::path dest = report.converged ? out : std::filesystem::path(out.string() + ".not-converged");
-  OutputDir dir(dest);
   std::ostringstream poses;
   poses << "body,x_mm,y_mm,z_mm,rotation_x_deg,rotation_y_deg,rotation_z_deg\n";
   for (int i = 0; i < q.num_bodies(); ++i) {
@@ -100,11 +102,11 @@ int run_demo(const std::filesystem::path& out, const DemoOptions& options) {
   dir.write("report.json", j.dump(2) + "\n");
   dir.write("frontal.svg", draw(chain, q, true));
   dir.write("sagittal.svg", draw(chain, q, false));
-  dir.commit();
+  const std::filesystem::path dest = dir.commit(report.converged ? "" : ".not-converged");
 
   if (!options.quiet) {
     std::printf("%s after %d Newton iterations (%.3f s); results in %s\n", report.status.c_str(), report.iterations,
-                report.time_total, dest.string().c_str());
+                report.time_total, display_path(dest).c_str());
   }
   if (!report.converged) {
     std::fprintf(stderr, "torsomorph demo: the solve did not converge (%s)\n", report.status.c_str());

@@ -60,6 +60,39 @@ TorsoTemplate moved_template(const TorsoTemplate& tpl, const Configuration& q) {
   return t;
 }
 
+// What the fit reads from a template, by name: every vertebra T1..L5 with its centre and
+// endplates, the pelvis with S1 and the iliac crests, the ribs of the rib-cage width level,
+// and soft tissue unless it is switched off. A custom template that lacks one is refused
+// here, naming it, instead of failing deep inside the fit.
+void check_template_for_fit(const TorsoTemplate& t, const Targets& tg, bool soft_tissue, const std::string& file) {
+  auto need_bone = [&](const std::string& name, const std::string& kind) {
+    const int b = t.bone_index(name);
+    if (b < 0) throw InputError(file, "bones", "the fit needs a bone named '" + name + "' (kind " + kind + "); bones are matched by name");
+    if (t.bones[static_cast<size_t>(b)].kind != kind) {
+      throw InputError(file, "bones", "bone '" + name + "' must be of kind " + kind + ", is " + t.bones[static_cast<size_t>(b)].kind);
+    }
+  };
+  auto need_landmark = [&](const std::string& name, bool normal) {
+    const Landmark* l = t.landmark(name);
+    if (!l) throw InputError(file, "landmarks", "the fit needs landmark '" + name + "'");
+    if (normal && !(l->normal.squaredNorm() > 0.5)) throw InputError(file, "landmarks", "landmark '" + name + "' needs a unit normal");
+  };
+  for (const std::string& v : template_vertebra_names()) {
+    need_bone(v, "vertebra");
+    need_landmark(v + ".center", false);
+    need_landmark(v + ".upper_endplate", true);
+    need_landmark(v + ".lower_endplate", true);
+  }
+  need_bone("pelvis", "pelvis");
+  for (const char* l : {"pelvis.S1", "pelvis.iliac_crest_left", "pelvis.iliac_crest_right"}) need_landmark(l, false);
+  if (tg.rib_cage_width_mm) {
+    for (const char* side : {"rib_L", "rib_R"}) need_bone(side + std::to_string(tg.rib_cage_level), "rib");
+  }
+  if (soft_tissue && t.tissue.mesh.num_tets() == 0) {
+    throw InputError(file, "tissue", "the template has no soft tissue: pass --no-soft-tissue to fit bones and joints only");
+  }
+}
+
 }  // namespace
 
 int run_fit(const FitOptions& o) {
@@ -70,11 +103,20 @@ int run_fit(const FitOptions& o) {
   // ---- Input (errors here leave nothing behind) -----------------------------------------
   const CaseFile cs = read_case(o.case_file);
   const Targets tg = build_targets(cs);
+  // The result folder is checked and its staging folder made before any work.
+  OutputOptions out_options;
+  out_options.command = "fit";
+  out_options.inputs = {o.case_file};
+  if (o.template_dir) out_options.inputs.push_back(*o.template_dir);
+  if (o.params_file) out_options.inputs.push_back(*o.params_file);
+  out_options.alternative_suffixes = {kNotConvergedSuffix};
+  OutputDir dir(o.out, out_options);
   json timing;
   auto t0 = Clock::now();
   TorsoTemplate base;
   if (o.template_dir) {
     base = read_template(*o.template_dir);
+    check_template_for_fit(base, tg, o.soft_tissue, display_path(*o.template_dir / "template.json"));
   } else {
     TemplateParameters tp;
     tp.resolution = o.resolution;
@@ -236,7 +278,7 @@ int run_fit(const FitOptions& o) {
   }
   json out_json;
   out_json["format"] = "torsomorph-fit/1";
-  out_json["case"] = {{"file", fs::absolute(o.case_file).string()}, {"id", cs.id}};
+  out_json["case"] = {{"file", display_path(fs::absolute(o.case_file))}, {"id", cs.id}};
   json flat = metrics;
   flat.erase("curves");
   out_json["metrics"] = flat;
@@ -248,7 +290,7 @@ int run_fit(const FitOptions& o) {
                         {"placement_offset_mm", {offset.x(), offset.y(), offset.z()}}, {"placed_by", anchor}};
   out_json["sagittal_alignment"] = {{"offset_mm", tg.sagittal_offset_mm}, {"rms_mm", tg.sagittal_rms_mm}};
   out_json["model"] = {{"soft_tissue", model.tissue() != nullptr},
-                       {"template", o.template_dir ? fs::absolute(*o.template_dir).string() : std::string("built-in ") + o.resolution},
+                       {"template", o.template_dir ? display_path(fs::absolute(*o.template_dir)) : std::string("built-in ") + o.resolution},
                        {"bones", placed.bones.size()}, {"joints", model.joints().size()},
                        {"tetrahedra", model.tissue() ? model.tissue()->elasticity().num_elements() : 0}};
   out_json["assumptions"] = assumptions;
@@ -257,8 +299,6 @@ int run_fit(const FitOptions& o) {
   out_json["solver"] = to_json(report);
 
   // ---- Outputs ---------------------------------------------------------------------------
-  const fs::path dest = report.converged ? o.out : fs::path(o.out.string() + ".not-converged");
-  OutputDir dir(dest);
   std::vector<TriangleMesh> rest_surfaces;
   std::vector<Pose> rest_poses;
   for (const TemplateBone& b : placed.bones) {
@@ -342,7 +382,7 @@ int run_fit(const FitOptions& o) {
         const double top = frontal ? 0.0 : tg.sagittal_offset_mm;
         svg.image(data_uri(img.string()), Eigen::Vector2d(mirror ? -w * s : 0.0, top), Eigen::Vector2d(w * s, h * s), mirror);
       } else {
-        assumptions.push_back(std::string(frontal ? "frontal" : "sagittal") + " image " + img.string() +
+        assumptions.push_back(std::string(frontal ? "frontal" : "sagittal") + " image " + display_path(img) +
                               " is missing or not a PNG/JPEG: drawn without it");
       }
     }
@@ -360,7 +400,7 @@ int run_fit(const FitOptions& o) {
   timing["total_s"] = since(t_start);
   out_json["timing"] = timing;
   out_json["assumptions"] = assumptions;
-  dir.write("metrics.json", out_json.dump(2) + "\n");
+  dir.write("metrics.json", out_json.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
 
   // report.md
   std::ostringstream md;
@@ -394,15 +434,15 @@ int run_fit(const FitOptions& o) {
     for (const std::string& w : tg.warnings) md << "- " << w << "\n";
   }
   dir.write("report.md", md.str());
-  dir.commit();
+  const fs::path dest = dir.commit(report.converged ? "" : kNotConvergedSuffix);
 
   if (!o.quiet) {
     std::printf("fit: %s after %d Newton iterations (%.2f s in all); results in %s\n", report.status.c_str(), report.iterations,
-                since(t_start), dest.string().c_str());
+                since(t_start), display_path(dest).c_str());
   }
   if (!report.converged) {
     std::fprintf(stderr, "torsomorph fit: the solve did not converge (%s); partial result in %s\n", report.status.c_str(),
-                 dest.string().c_str());
+                 display_path(dest).c_str());
     return 3;
   }
   return 0;

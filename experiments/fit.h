@@ -19,12 +19,16 @@ struct FitOptions {
   std::string resolution = "default";                  ///< of the built-in template
   bool soft_tissue = true;
   FitParams params;
+  std::optional<std::filesystem::path> params_file;  ///< where `params` came from (never overwritten)
   bool quiet = false;
 };
 
+/// Suffix of the result folder of a solve that did not converge.
+inline constexpr const char* kNotConvergedSuffix = ".not-converged";
+
 /// Runs the whole fit and writes its folder. Returns the process exit code: 0 converged,
 /// 3 not converged (result written only under `<out>.not-converged`). Bad input throws
-/// InputError before anything is written.
+/// InputError before any work starts, an unusable `out` likewise (see OutputDir).
 int run_fit(const FitOptions& options);
 
 }  // namespace torsomorph

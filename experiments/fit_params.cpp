@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "experiments/input_file.h"
 #include "experiments/json_reader.h"
 
 namespace torsomorph {
@@ -91,7 +92,7 @@ FitParams fit_params_from_json(const json& j, const std::string& file) {
   if (j.contains("solver")) {
     const json& s = j["solver"];
     rd.only(s, "solver", {"max_iterations", "energy_tolerance", "step_tolerance", "hessian"});
-    if (s.contains("max_iterations")) p.solver.max_iterations = static_cast<int>(rd.number(s["max_iterations"], "solver.max_iterations", 0, 10000));
+    if (s.contains("max_iterations")) p.solver.max_iterations = static_cast<int>(rd.integer(s["max_iterations"], "solver.max_iterations", 0, 10000));
     if (s.contains("energy_tolerance")) p.solver.energy_tolerance = rd.number(s["energy_tolerance"], "solver.energy_tolerance", 0.0, 1.0);
     if (s.contains("step_tolerance")) p.solver.step_tolerance = rd.number(s["step_tolerance"], "solver.step_tolerance", 0.0, 1.0);
     if (s.contains("hessian")) {
@@ -106,11 +107,8 @@ FitParams fit_params_from_json(const json& j, const std::string& file) {
 }
 
 FitParams read_fit_params(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string(), "", "cannot be read (no such file or no permission)");
-  std::stringstream text;
-  text << in.rdbuf();
-  return fit_params_from_json(JsonReader(file.string()).parse(text.str()), file.string());
+  const std::string name = display_path(file);
+  return fit_params_from_json(JsonReader(name).parse(read_input_file(file, std::size_t{16} << 20)), name);
 }
 
 }  // namespace torsomorph

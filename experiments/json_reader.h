@@ -11,6 +11,9 @@
 
 namespace torsomorph {
 
+/// A number as people write it in a message: "0.3", "1e+308", "250".
+std::string human_number(double v);
+
 class JsonReader {
  public:
   explicit JsonReader(std::string file) : file_(std::move(file)) {}
@@ -22,7 +25,9 @@ class JsonReader {
   /// "a[3]".
   static std::string index(const std::string& path, size_t i);
 
-  /// Parses text; a syntax error or a number JSON cannot hold is "is not valid JSON".
+  /// Parses text; a syntax error or a number JSON cannot hold is "is not valid JSON", a key
+  /// given twice in one object is refused with its path (JSON leaves that undefined and
+  /// the last one would silently win).
   nlohmann::json parse(const std::string& text) const;
 
   const nlohmann::json& object(const nlohmann::json& j, const std::string& path) const;
@@ -32,9 +37,13 @@ class JsonReader {
   const nlohmann::json& required(const nlohmann::json& j, const std::string& key, const std::string& path) const;
   double number(const nlohmann::json& j, const std::string& path) const;  ///< finite
   double number(const nlohmann::json& j, const std::string& path, double lo, double hi) const;
+  /// A whole number in [lo, hi] (2.7 is refused, 3.0 is 3).
+  long integer(const nlohmann::json& j, const std::string& path, long lo, long hi) const;
   std::string text(const nlohmann::json& j, const std::string& path) const;
   bool boolean(const nlohmann::json& j, const std::string& path) const;
   Eigen::Vector3d vector3(const nlohmann::json& j, const std::string& path) const;
+  /// Three numbers, each of magnitude at most `bound`.
+  Eigen::Vector3d vector3(const nlohmann::json& j, const std::string& path, double bound) const;
 
  private:
   std::string file_;

@@ -1,6 +1,9 @@
 // The torsomorph command.
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <iostream>
@@ -12,9 +15,54 @@
 #include "experiments/bench.h"
 #include "experiments/demo.h"
 #include "experiments/fit.h"
+#include "experiments/output_dir.h"
 #include "experiments/synthetic_case.h"
 #include "experiments/template_io.h"
 #include "meshing/template_generator.h"
+
+namespace {
+
+std::string human(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+// A finite number in [lo, hi], with the bounds printed as people write them (CLI11's own
+// range check lets NaN through and prints bounds with six decimals).
+CLI::Validator finite_range(double lo, double hi, const std::string& unit = "") {
+  const std::string range = human(lo) + " to " + human(hi) + (unit.empty() ? "" : " " + unit);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == text.c_str() || *end != '\0') return "'" + text + "' is not a number (" + range + ")";
+        if (!std::isfinite(v) || errno == ERANGE) return "'" + text + "' is not a finite number (" + range + ")";
+        if (v < lo || v > hi) return text + " is out of range: " + range;
+        return "";
+      },
+      "NUMBER in " + range);
+}
+
+// A whole number in [lo, hi].
+CLI::Validator whole_range(long lo, long hi) {
+  const std::string range = std::to_string(lo) + " to " + std::to_string(hi);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const long v = std::strtol(text.c_str(), &end, 10);
+        if (text.empty() || end == text.c_str() || *end != '\0' || errno == ERANGE) {
+          return "'" + text + "' is not a whole number (" + range + ")";
+        }
+        if (v < lo || v > hi) return text + " is out of range: " + range;
+        return "";
+      },
+      "INTEGER in " + range);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"torsomorph: personalized torso skeleton models of scoliosis patients from biplanar radiographs"};
@@ -27,13 +75,13 @@ int main(int argc, char** argv) {
   demo_cmd->add_option("--out", demo_out, "output folder (written atomically)")->capture_default_str();
   demo_cmd->add_option("--apex-weight", demo.apex_rotation_weight, "apex rotation weight [N m/rad]")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_range(0.0, 1e15, "N m/rad"));
   demo_cmd->add_option("--stiffness-scale", demo.joint_stiffness_scale, "factor on every joint stiffness")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(finite_range(1e-6, 1e6));
   demo_cmd->add_option("--max-iterations", demo.max_iterations, "Newton iteration budget")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(whole_range(0, 10000));
   demo_cmd->add_flag("--quiet", demo.quiet, "no progress output");
 
   torsomorph::FitOptions fit;
@@ -57,37 +105,39 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember({"rt_ll", "thoracic_partial", "frontal_only"}));
   example_cmd->add_option("--out", example_out, "case file to write")->required();
+  bool example_force = false;
+  example_cmd->add_flag("--force", example_force, "replace an existing file");
 
   torsomorph::TemplateParameters tparams;
   std::string template_out = "out/template";
   bool template_quiet = false;
   CLI::App* template_cmd = app.add_subcommand("template", "Generate the built-in template torso and write its folder");
   template_cmd->add_option("--out", template_out, "output folder (written atomically)")->capture_default_str();
-  template_cmd->add_option("--age", tparams.age_years, "age [years]")->capture_default_str()->check(CLI::Range(8.0, 25.0));
-  template_cmd->add_option("--stature", tparams.stature_mm, "stature [mm]")->capture_default_str()->check(CLI::Range(1100.0, 1900.0));
+  template_cmd->add_option("--age", tparams.age_years, "age [years]")->capture_default_str()->check(finite_range(8.0, 25.0, "years"));
+  template_cmd->add_option("--stature", tparams.stature_mm, "stature [mm]")->capture_default_str()->check(finite_range(1100.0, 1900.0, "mm"));
   template_cmd->add_option("--rib-cage-width", tparams.rib_cage_width_mm, "outer width at rib 6 [mm]")
       ->capture_default_str()
-      ->check(CLI::Range(160.0, 340.0));
-  template_cmd->add_option("--kyphosis", tparams.kyphosis_deg, "T1-T12 kyphosis [deg]")->capture_default_str()->check(CLI::Range(10.0, 70.0));
-  template_cmd->add_option("--lordosis", tparams.lordosis_deg, "L1-L5 lordosis [deg]")->capture_default_str()->check(CLI::Range(10.0, 75.0));
+      ->check(finite_range(160.0, 340.0, "mm"));
+  template_cmd->add_option("--kyphosis", tparams.kyphosis_deg, "T1-T12 kyphosis [deg]")->capture_default_str()->check(finite_range(10.0, 70.0, "deg"));
+  template_cmd->add_option("--lordosis", tparams.lordosis_deg, "L1-L5 lordosis [deg]")->capture_default_str()->check(finite_range(10.0, 75.0, "deg"));
   template_cmd->add_option("--resolution", tparams.resolution, "tissue and bone resolution")
       ->capture_default_str()
       ->check(CLI::IsMember({"coarse", "default", "fine"}));
   template_cmd->add_option("--max-tet-volume", tparams.max_tet_volume_mm3, "tetrahedron volume bound [mm^3], overrides --resolution")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_range(torsomorph::kMinTetVolume, torsomorph::kMaxTetVolume, "mm^3"));
   template_cmd->add_flag("--quiet", template_quiet, "no progress output");
 
   torsomorph::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand("bench", "Print solver timings per Newton iteration and per phase");
   bench_cmd->add_option("--chain-repeats", bench.chain_repeats, "solves of the spine chain")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_range(1, 1000000));
   bench_cmd->add_option("--bodies", bench.random_bodies, "bodies of the random system")
       ->capture_default_str()
-      ->check(CLI::Range(2, 1000000));
+      ->check(whole_range(2, 1000000));
   bench_cmd->add_option("--random-repeats", bench.random_repeats, "solves of the random system")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_range(1, 1000));
 
   bench_cmd->add_option("--tissue-sizes", bench.tissue_sizes, "approximate tetrahedron counts of the soft-tissue runs")
       ->capture_default_str();
@@ -108,13 +158,19 @@ int main(int argc, char** argv) {
       fit.case_file = fit_case;
       fit.out = fit_out;
       if (!fit_template.empty()) fit.template_dir = fit_template;
-      if (!fit_params.empty()) fit.params = torsomorph::read_fit_params(fit_params);
+      if (!fit_params.empty()) {
+        fit.params = torsomorph::read_fit_params(fit_params);
+        fit.params_file = fit_params;
+      }
       fit.soft_tissue = !no_tissue;
       return torsomorph::run_fit(fit);
     }
     if (*example_cmd) {
+      // The destination is checked before the template is generated.
+      torsomorph::write_file_atomically(example_out, "", example_force);
       const torsomorph::TorsoTemplate tpl = torsomorph::generate_template(torsomorph::TemplateParameters{}, false);
-      std::ofstream(example_out) << torsomorph::synthetic_case(tpl, torsomorph::example_spec(example_kind)).dump(1) << "\n";
+      torsomorph::write_file_atomically(example_out, torsomorph::synthetic_case(tpl, torsomorph::example_spec(example_kind)).dump(1) + "\n",
+                                        true);
       return 0;
     }
     if (*params_cmd) {
@@ -122,13 +178,17 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*template_cmd) {
+      torsomorph::OutputOptions options;
+      options.command = "template";
+      torsomorph::OutputDir out(template_out, options);
       const torsomorph::TorsoTemplate tpl = torsomorph::generate_template(tparams, true, [&](const std::string& phase) {
         if (!template_quiet) std::fprintf(stderr, "template: %s\n", phase.c_str());
       });
-      torsomorph::write_template(tpl, template_out);
+      torsomorph::write_template(tpl, out);
+      out.commit();
       if (!template_quiet) {
         std::printf("template: %zu bones, %zu joints, %zu landmarks, %d tetrahedra; written to %s\n", tpl.bones.size(),
-                    tpl.joints.size(), tpl.landmarks.size(), tpl.tissue.mesh.num_tets(), template_out.c_str());
+                    tpl.joints.size(), tpl.landmarks.size(), tpl.tissue.mesh.num_tets(), torsomorph::display_path(out.destination()).c_str());
       }
       return 0;
     }

@@ -5,10 +5,13 @@
 #include <set>
 #include <sstream>
 
+#include <sys/stat.h>
+
 #include <nlohmann/json.hpp>
 
 #include "core/errors.h"
 #include "core/so3.h"
+#include "experiments/input_file.h"
 #include "experiments/json_reader.h"
 #include "experiments/output_dir.h"
 #include "experiments/template_svg.h"
@@ -31,6 +34,36 @@ json pose_json(const Pose& X) {
           {"rotation_vector_deg", vec(log_so3(X.R) * 180.0 / 3.14159265358979323846)}};
 }
 
+// A template is a torso: every coordinate lies within 10 m of its origin, every stiffness is
+// below the near-constraint weights of the fit (1e15).
+constexpr double kMaxCoordinateMm = 1e4;
+constexpr double kMaxStiffness = 1e15;
+
+// Points read from a mesh file: finite and within the bound.
+void check_points(const Eigen::Matrix3Xd& p, const std::string& file, const std::string& path) {
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(p(k, i)) || std::abs(p(k, i)) > kMaxCoordinateMm) {
+        throw InputError(file, path, "point " + std::to_string(i) + " has coordinate " + human_number(p(k, i)) +
+                                         " (finite and within " + human_number(kMaxCoordinateMm) + " mm required)");
+      }
+    }
+  }
+}
+
+// Cells of a mesh file: indices of existing points.
+template <class Cells>
+void check_indices(const Cells& cells, Eigen::Index num_points, const std::string& file, const std::string& path, const char* what) {
+  for (Eigen::Index c = 0; c < cells.cols(); ++c) {
+    for (Eigen::Index k = 0; k < cells.rows(); ++k) {
+      if (cells(k, c) < 0 || cells(k, c) >= num_points) {
+        throw InputError(file, path, std::string(what) + " " + std::to_string(c) + " names point " + std::to_string(cells(k, c)) +
+                                         " of " + std::to_string(num_points));
+      }
+    }
+  }
+}
+
 // The template format's pieces on top of the shared reader: keyed look-ups and poses.
 struct Reader : JsonReader {
   using JsonReader::JsonReader;
@@ -45,7 +78,8 @@ struct Reader : JsonReader {
   using JsonReader::text;
   Pose pose(const json& j, const std::string& path) const {
     Pose X;
-    X.t = vector3(at(j, "origin_mm", path), path + ".origin_mm");
+    only(j, path, {"origin_mm", "rotation", "rotation_vector_deg"});
+    X.t = vector3(at(j, "origin_mm", path), path + ".origin_mm", kMaxCoordinateMm);
     const json& R = at(j, "rotation", path);
     if (!R.is_array() || R.size() != 3) fail(path + ".rotation", "must be 3 rows of 3 numbers");
     for (int i = 0; i < 3; ++i) X.R.row(i) = vector3(R[static_cast<size_t>(i)], index(path + ".rotation", static_cast<size_t>(i)));
@@ -65,7 +99,14 @@ json points_json(const std::vector<Eigen::Vector3d>& p) {
 }  // namespace
 
 void write_template(const TorsoTemplate& tpl, const fs::path& dir) {
-  OutputDir out(dir);
+  OutputOptions options;
+  options.command = "template";
+  OutputDir out(dir, options);
+  write_template(tpl, out);
+  out.commit();
+}
+
+void write_template(const TorsoTemplate& tpl, OutputDir& out) {
   json j;
   j["format"] = "torsomorph-template/1";
   j["generator"] = tpl.generator;
@@ -149,24 +190,20 @@ void write_template(const TorsoTemplate& tpl, const fs::path& dir) {
   write_pvd(out.file("template.pvd"), pvd);
   out.write("frontal.svg", template_svg(tpl, true));
   out.write("sagittal.svg", template_svg(tpl, false));
-  out.commit();
 }
 
 TorsoTemplate read_template(const fs::path& dir) {
   const fs::path jfile = dir / "template.json";
-  const Reader rd(jfile.string());
-  if (!fs::is_directory(dir)) throw InputError(dir.string(), "", "is not a template folder");
-  if (!fs::exists(jfile)) throw InputError(jfile.string(), "", "no such file");
-  std::ifstream in(jfile);
-  std::stringstream text;
-  text << in.rdbuf();
-  const json j = rd.parse(text.str());
-  rd.object(j, "");
+  const Reader rd(display_path(jfile));
+  if (!fs::is_directory(dir)) throw InputError(display_path(dir), "", "is not a template folder");
+  const json j = rd.parse(read_input_file(jfile, std::size_t{256} << 20));
+  rd.only(j, "", {"format", "generator", "units", "parameters", "bones", "joints", "landmarks", "materials", "regions", "tissue"});
   if (rd.text(j, "format", "") != "torsomorph-template/1") rd.fail("format", "must be \"torsomorph-template/1\"");
   TorsoTemplate t;
   t.generator = j.contains("generator") ? rd.text(j["generator"], "generator") : "custom";
   if (j.contains("parameters")) {
     const json& p = rd.object(j["parameters"], "parameters");
+    rd.only(p, "parameters", {"age_years", "stature_mm", "rib_cage_width_mm", "kyphosis_deg", "lordosis_deg", "resolution", "max_tet_volume_mm3"});
     auto param = [&](const char* key, double& v) {
       if (p.contains(key)) v = rd.number(p[key], std::string("parameters.") + key);
     };
@@ -180,15 +217,22 @@ TorsoTemplate read_template(const fs::path& dir) {
   }
   auto surface = [&](const std::string& rel, const std::string& path) {
     const fs::path f = dir / rel;
+    const std::string fname = display_path(f);
+    struct stat st {};
+    if (::stat(f.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
+      throw InputError(fname, path, ::stat(f.c_str(), &st) != 0 ? "no such file" : "is not a regular file");
+    }
     TriangleMesh m;
     try {
       m = read_surface(f);
     } catch (const std::invalid_argument& e) {
       rd.fail(path, e.what());
     }
+    check_points(m.vertices, fname, path);
+    check_indices(m.triangles, m.vertices.cols(), fname, path, "triangle");
     const MeshCheck c = check_closed_manifold(m);
-    if (!c.ok()) throw InputError(f.string(), path, "broken mesh: " + c.problem);
-    if (!(signed_volume(m) > 0.0)) throw InputError(f.string(), path, "broken mesh: encloses a negative volume");
+    if (!c.ok()) throw InputError(fname, path, "broken mesh: " + c.problem);
+    if (!(signed_volume(m) > 0.0)) throw InputError(fname, path, "broken mesh: encloses a negative volume");
     return m;
   };
   const json& bones = rd.array(rd.at(j, "bones", ""), "bones");
@@ -197,7 +241,9 @@ TorsoTemplate read_template(const fs::path& dir) {
   for (size_t i = 0; i < bones.size(); ++i) {
     const std::string path = "bones[" + std::to_string(i) + "]";
     TemplateBone b;
+    rd.only(bones[i], path, {"name", "kind", "frame", "surface", "cores", "anchors_mm"});
     b.name = rd.text(bones[i], "name", path);
+    if (b.name.empty()) rd.fail(path + ".name", "must not be empty");
     if (!names.insert(b.name).second) rd.fail(path + ".name", "bone '" + b.name + "' is listed twice");
     b.kind = rd.text(bones[i], "kind", path);
     b.frame = rd.pose(rd.at(bones[i], "frame", path), path + ".frame");
@@ -211,7 +257,7 @@ TorsoTemplate read_template(const fs::path& dir) {
     }
     if (bones[i].contains("anchors_mm")) {
       const json& anchors = rd.array(bones[i]["anchors_mm"], path + ".anchors_mm");
-      for (size_t a = 0; a < anchors.size(); ++a) b.anchors.push_back(rd.vector3(anchors[a], rd.index(path + ".anchors_mm", a)));
+      for (size_t a = 0; a < anchors.size(); ++a) b.anchors.push_back(rd.vector3(anchors[a], rd.index(path + ".anchors_mm", a), kMaxCoordinateMm));
     }
     t.bones.push_back(std::move(b));
   }
@@ -219,6 +265,7 @@ TorsoTemplate read_template(const fs::path& dir) {
   for (size_t i = 0; i < joints.size(); ++i) {
     const std::string path = "joints[" + std::to_string(i) + "]";
     TemplateJoint jt;
+    rd.only(joints[i], path, {"name", "kind", "bones", "frame", "stiffness", "replaces_tissue", "source"});
     jt.name = rd.text(joints[i], "name", path);
     jt.kind = rd.text(joints[i], "kind", path);
     const json& jb = rd.at(joints[i], "bones", path);
@@ -231,9 +278,11 @@ TorsoTemplate read_template(const fs::path& dir) {
     }
     jt.frame = rd.pose(rd.at(joints[i], "frame", path), path + ".frame");
     const json& st = rd.at(joints[i], "stiffness", path);
-    jt.stiffness << rd.vector3(rd.at(st, "translation_N_per_m", path + ".stiffness"), path + ".stiffness.translation_N_per_m"),
-        rd.vector3(rd.at(st, "rotation_Nm_per_rad", path + ".stiffness"), path + ".stiffness.rotation_Nm_per_rad");
+    rd.only(st, path + ".stiffness", {"translation_N_per_m", "rotation_Nm_per_rad"});
+    jt.stiffness << rd.vector3(rd.at(st, "translation_N_per_m", path + ".stiffness"), path + ".stiffness.translation_N_per_m", kMaxStiffness),
+        rd.vector3(rd.at(st, "rotation_Nm_per_rad", path + ".stiffness"), path + ".stiffness.rotation_Nm_per_rad", kMaxStiffness);
     if (jt.stiffness.minCoeff() < 0.0) rd.fail(path + ".stiffness", "must not be negative");
+    if (jt.bone_a == jt.bone_b) rd.fail(path + ".bones", "joins bone '" + jt.bone_a + "' to itself");
     if (joints[i].contains("replaces_tissue")) jt.replaces_tissue = rd.boolean(joints[i]["replaces_tissue"], path + ".replaces_tissue");
     if (joints[i].contains("source")) jt.source = rd.text(joints[i]["source"], path + ".source");
     t.joints.push_back(jt);
@@ -242,13 +291,18 @@ TorsoTemplate read_template(const fs::path& dir) {
   for (size_t i = 0; i < landmarks.size(); ++i) {
     const std::string path = "landmarks[" + std::to_string(i) + "]";
     Landmark l;
+    rd.only(landmarks[i], path, {"name", "bone", "position_mm", "normal", "width_mm", "depth_mm"});
     l.name = rd.text(landmarks[i], "name", path);
     l.bone = rd.text(landmarks[i], "bone", path);
     if (!names.count(l.bone)) rd.fail(path + ".bone", "names unknown bone '" + l.bone + "'");
-    l.position = rd.vector3(rd.at(landmarks[i], "position_mm", path), path + ".position_mm");
-    if (landmarks[i].contains("normal")) l.normal = rd.vector3(landmarks[i]["normal"], path + ".normal");
-    if (landmarks[i].contains("width_mm")) l.width = rd.number(landmarks[i]["width_mm"], path + ".width_mm");
-    if (landmarks[i].contains("depth_mm")) l.depth = rd.number(landmarks[i]["depth_mm"], path + ".depth_mm");
+    l.position = rd.vector3(rd.at(landmarks[i], "position_mm", path), path + ".position_mm", kMaxCoordinateMm);
+    if (landmarks[i].contains("normal")) {
+      l.normal = rd.vector3(landmarks[i]["normal"], path + ".normal");
+      if (std::abs(l.normal.norm() - 1.0) > 1e-3) rd.fail(path + ".normal", "must be a unit vector, has length " + human_number(l.normal.norm()));
+    }
+    if (landmarks[i].contains("width_mm")) l.width = rd.number(landmarks[i]["width_mm"], path + ".width_mm", 0.0, 1000.0);
+    if (landmarks[i].contains("depth_mm")) l.depth = rd.number(landmarks[i]["depth_mm"], path + ".depth_mm", 0.0, 1000.0);
+    if (t.landmark(l.name)) rd.fail(path + ".name", "landmark '" + l.name + "' is listed twice");
     t.landmarks.push_back(l);
   }
   // The landmarks metrics.md needs, for every bone of the template that carries them.
@@ -266,8 +320,11 @@ TorsoTemplate read_template(const fs::path& dir) {
     rd.array(j["materials"], "materials");
     for (size_t i = 0; i < j["materials"].size(); ++i) {
       const std::string path = "materials[" + std::to_string(i) + "]";
-      t.tissue.materials.push_back({rd.text(j["materials"][i], "name", path), rd.number(j["materials"][i], "youngs_modulus_Pa", path),
-                                    rd.number(j["materials"][i], "poisson_ratio", path)});
+      const json& m = j["materials"][i];
+      rd.only(m, path, {"name", "youngs_modulus_Pa", "poisson_ratio"});
+      const double E = rd.JsonReader::number(rd.at(m, "youngs_modulus_Pa", path), path + ".youngs_modulus_Pa", 1e-3, 1e12);
+      const double nu = rd.JsonReader::number(rd.at(m, "poisson_ratio", path), path + ".poisson_ratio", -0.999, 0.4999);
+      t.tissue.materials.push_back({rd.text(m, "name", path), E, nu});
     }
   }
   if (j.contains("regions")) {
@@ -276,13 +333,18 @@ TorsoTemplate read_template(const fs::path& dir) {
       const std::string path = "regions[" + std::to_string(i) + "]";
       const json& r = j["regions"][i];
       TissueRegion reg;
+      rd.only(r, path, {"name", "material", "bones", "surface"});
       reg.name = rd.text(r, "name", path);
-      if (r.contains("material")) reg.material = static_cast<int>(rd.number(r["material"], path + ".material", 0, 100));
+      if (r.contains("material")) reg.material = static_cast<int>(rd.integer(r["material"], path + ".material", 0, 100));
       if (r.contains("bones")) {
         const json& rb = rd.array(r["bones"], path + ".bones");
         if (rb.size() != 2) rd.fail(path + ".bones", "must name two bones");
         reg.bone_a = rd.text(rb[0], path + ".bones[0]");
         reg.bone_b = rd.text(rb[1], path + ".bones[1]");
+        for (int k = 0; k < 2; ++k) {
+          const std::string& n = k == 0 ? reg.bone_a : reg.bone_b;
+          if (!names.count(n)) rd.fail(path + ".bones[" + std::to_string(k) + "]", "names unknown bone '" + n + "'");
+        }
       }
       reg.surface = surface(rd.text(r, "surface", path), path + ".surface");
       t.tissue.regions.push_back(std::move(reg));
@@ -290,31 +352,60 @@ TorsoTemplate read_template(const fs::path& dir) {
   }
   if (j.contains("tissue")) {
     const json& tj = rd.object(j["tissue"], "tissue");
+    rd.only(tj, "tissue", {"mesh", "skin", "node_bone_field", "region_field"});
     const fs::path vtu = dir / rd.text(tj, "mesh", "tissue");
+    const std::string vname = display_path(vtu);
+    {
+      struct stat st {};
+      if (::stat(vtu.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
+        throw InputError(vname, "tissue.mesh", ::stat(vtu.c_str(), &st) != 0 ? "no such file" : "is not a regular file");
+      }
+    }
     TetGrid g;
     try {
       g = read_vtu(vtu);
     } catch (const std::invalid_argument& e) {
       rd.fail("tissue.mesh", e.what());
     }
+    check_points(g.points, vname, "tissue.mesh");
+    check_indices(g.tets, g.points.cols(), vname, "tissue.mesh", "tetrahedron");
+    for (Eigen::Index e = 0; e < g.tets.cols(); ++e) {
+      const Eigen::Vector3d a = g.points.col(g.tets(0, e));
+      const double v = (g.points.col(g.tets(1, e)) - a).cross(g.points.col(g.tets(2, e)) - a).dot(g.points.col(g.tets(3, e)) - a) / 6.0;
+      if (!(std::abs(v) > 1e-9)) {
+        throw InputError(vname, "tissue.mesh", "tetrahedron " + std::to_string(e) + " has no volume (" + human_number(v) + " mm^3)");
+      }
+    }
     t.tissue.mesh.nodes = g.points;
     t.tissue.mesh.tets = g.tets;
     const DataField* region = g.cell_field(tj.contains("region_field") ? rd.text(tj["region_field"], "tissue.region_field") : "region");
     const DataField* bone = g.point_field(tj.contains("node_bone_field") ? rd.text(tj["node_bone_field"], "tissue.node_bone_field") : "bone");
-    if (!region) throw InputError(vtu.string(), "tissue.region_field", "cell data 'region' is missing");
-    if (!bone) throw InputError(vtu.string(), "tissue.node_bone_field", "point data 'bone' is missing");
+    if (!region) throw InputError(vname, "tissue.region_field", "cell data 'region' is missing");
+    if (!bone) throw InputError(vname, "tissue.node_bone_field", "point data 'bone' is missing");
+    if (region->values.cols() != g.tets.cols() || bone->values.cols() != g.points.cols()) {
+      throw InputError(vname, "tissue", "the region and bone fields do not match the mesh");
+    }
+    for (Eigen::Index e = 0; e < region->values.cols(); ++e) {
+      const double r = region->values(0, e);
+      if (!std::isfinite(r) || r != std::floor(r) || r < 0.0 || r >= static_cast<double>(t.tissue.materials.size())) {
+        throw InputError(vname, "tissue.region_field", "element " + std::to_string(e) + " has region " + human_number(r) + ", not one of the " +
+                                                           std::to_string(t.tissue.materials.size()) + " materials");
+      }
+    }
     t.tissue.mesh.region = region->values.row(0).transpose().cast<int>();
     t.tissue.node_bone.resize(static_cast<size_t>(g.points.cols()));
     for (int n = 0; n < g.points.cols(); ++n) {
-      const int b = static_cast<int>(bone->values(0, n));
-      if (b < -1 || b >= static_cast<int>(t.bones.size())) {
-        throw InputError(vtu.string(), "tissue.node_bone_field", "node " + std::to_string(n) + " names bone " + std::to_string(b));
+      const double bv = bone->values(0, n);
+      if (!std::isfinite(bv) || bv != std::floor(bv) || bv < -1.0 || bv >= static_cast<double>(t.bones.size())) {
+        throw InputError(vname, "tissue.node_bone_field", "node " + std::to_string(n) + " names bone " + human_number(bv) + " (-1 or 0.." +
+                                                              std::to_string(t.bones.size() - 1) + ")");
       }
+      const int b = static_cast<int>(bv);
       t.tissue.node_bone[static_cast<size_t>(n)] = b;
     }
     for (int e = 0; e < t.tissue.mesh.num_tets(); ++e) {
       if (t.tissue.mesh.region(e) < 0 || t.tissue.mesh.region(e) >= static_cast<int>(t.tissue.materials.size())) {
-        throw InputError(vtu.string(), "tissue.region_field", "element " + std::to_string(e) + " has a region without material");
+        throw InputError(vname, "tissue.region_field", "element " + std::to_string(e) + " has a region without material");
       }
     }
     if (tj.contains("skin")) t.tissue.skin = surface(rd.text(tj["skin"], "tissue.skin"), "tissue.skin");

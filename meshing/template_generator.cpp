@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <stdexcept>
 
@@ -114,8 +115,9 @@ Resolution resolution_of(const TemplateParameters& p) {
 void validate(const TemplateParameters& p) {
   auto range = [](const char* name, double v, double lo, double hi) {
     if (!std::isfinite(v) || v < lo || v > hi) {
-      throw std::invalid_argument(std::string("template parameter ") + name + " = " + std::to_string(v) +
-                                  " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      char b[160];
+      std::snprintf(b, sizeof b, "template parameter %s = %g is outside [%g, %g]", name, v, lo, hi);
+      throw std::invalid_argument(b);
     }
   };
   range("age_years", p.age_years, 8.0, 25.0);
@@ -123,6 +125,7 @@ void validate(const TemplateParameters& p) {
   range("rib_cage_width_mm", p.rib_cage_width_mm, 160.0, 340.0);
   range("kyphosis_deg", p.kyphosis_deg, 10.0, 70.0);
   range("lordosis_deg", p.lordosis_deg, 10.0, 75.0);
+  if (p.max_tet_volume_mm3 != 0.0) range("max_tet_volume_mm3", p.max_tet_volume_mm3, kMinTetVolume, kMaxTetVolume);
   resolution_of(p);
 }
 

@@ -70,6 +70,11 @@ struct TemplateTissue {
   std::vector<TissueRegion> regions;    ///< cartilage surfaces [mm]
 };
 
+/// Bounds of TemplateParameters::max_tet_volume_mm3 [mm^3]: below the lower one the tissue
+/// mesh grows past a million tetrahedra (the fine resolution uses 1000 mm^3 for 53k).
+inline constexpr double kMinTetVolume = 250.0;
+inline constexpr double kMaxTetVolume = 1e6;
+
 /// Parameters of the built-in generator.
 struct TemplateParameters {
   double age_years = 14.0;

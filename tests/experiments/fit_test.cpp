@@ -132,7 +132,7 @@ TEST(Fit, BundledExamplesAreWhatExampleCaseWrites) {
   const fs::path dir = fresh("examples");
   fs::create_directories(dir);
   for (const char* kind : {"rt_ll", "thoracic_partial", "frontal_only"}) {
-    ASSERT_EQ(run(std::string("example-case ") + kind + " --out " + (dir / "x.json").string()).code, 0);
+    ASSERT_EQ(run(std::string("example-case ") + kind + " --force --out " + (dir / "x.json").string()).code, 0);
     EXPECT_EQ(read_json(dir / "x.json"), read_json(example(kind))) << kind << ": regenerate with torsomorph example-case";
   }
   fs::remove_all(dir);
