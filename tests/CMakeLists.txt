@@ -17,7 +17,7 @@ torsomorph_test(meshing_tests
           meshing/vtk_io_test.cpp
   DEPS torsomorph::meshing)
 torsomorph_test(experiments_tests
-  SOURCES experiments/case_file_test.cpp experiments/cli_test.cpp experiments/curves_test.cpp experiments/fit_test.cpp experiments/output_dir_test.cpp
+  SOURCES experiments/case_file_test.cpp experiments/cli_test.cpp experiments/curves_test.cpp experiments/fit_test.cpp experiments/input_errors_test.cpp experiments/output_dir_test.cpp
           experiments/soft_block_test.cpp
           experiments/spine_chain_test.cpp experiments/svg_test.cpp experiments/template_io_test.cpp
           experiments/metrics_test.cpp experiments/targets_test.cpp experiments/template_scaling_test.cpp
