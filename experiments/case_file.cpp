@@ -11,8 +11,8 @@
 #include "core/errors.h"
 #include "experiments/input_file.h"
 #include "experiments/json_reader.h"
-#include "experiments/metrics.h"
-#include "meshing/template_generator.h"
+#include "experiments/metric_names.h"
+#include "meshing/torso_template.h"
 
 namespace torsomorph {
 

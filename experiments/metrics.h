@@ -10,15 +10,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/configuration.h"
+#include "experiments/metric_names.h"
 #include "meshing/torso_template.h"
 
 namespace torsomorph {
-
-/// Whether `name` is a metric of metrics.md (a key of metrics.json and of a case's
-/// `measurements`): the fixed names and RVA_{L,R}i_deg, RVAD_i_deg, RH_i_mm for i = 1..12.
-bool is_metric_name(const std::string& name);
-/// The same names, for messages: "MT_Cobb_deg, ..., RVA_Ri_deg, ...".
-std::string metric_names_summary();
 
 /// The template's landmarks carried by their bones to configuration q (bone poses in m;
 /// template and landmarks in mm; the template is the rest state of q's bodies).

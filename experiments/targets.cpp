@@ -5,7 +5,7 @@
 
 #include "core/so3.h"
 #include "experiments/curves.h"
-#include "meshing/template_generator.h"
+#include "meshing/torso_template.h"
 
 namespace torsomorph {
 

@@ -146,26 +146,6 @@ Vector6d stacked(const Vector3d& t, const Vector3d& r) {
 
 }  // namespace
 
-const std::vector<std::string>& template_vertebra_names() {
-  static const std::vector<std::string> names = {"T1", "T2", "T3", "T4",  "T5", "T6", "T7", "T8", "T9",
-                                                 "T10", "T11", "T12", "L1", "L2", "L3", "L4", "L5"};
-  return names;
-}
-
-int TorsoTemplate::bone_index(const std::string& name) const {
-  for (size_t i = 0; i < bones.size(); ++i) {
-    if (bones[i].name == name) return static_cast<int>(i);
-  }
-  return -1;
-}
-
-const Landmark* TorsoTemplate::landmark(const std::string& name) const {
-  for (const Landmark& l : landmarks) {
-    if (l.name == name) return &l;
-  }
-  return nullptr;
-}
-
 namespace {
 
 // Vertebra dimensions scaled to the stature.

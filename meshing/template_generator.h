@@ -25,7 +25,5 @@ TorsoTemplate generate_template(const TemplateParameters& parameters, bool with_
 /// origin; x left, y along the superior endplate normal, z anterior), without surfaces.
 std::vector<Pose> template_spine_frames(const TemplateParameters& parameters);
 
-/// The vertebra names T1..T12, L1..L5.
-const std::vector<std::string>& template_vertebra_names();
 
 }  // namespace torsomorph

@@ -98,4 +98,7 @@ struct TorsoTemplate {
   const Landmark* landmark(const std::string& name) const;  ///< nullptr when absent
 };
 
+/// The vertebra names T1..T12, L1..L5.
+const std::vector<std::string>& template_vertebra_names();
+
 }  // namespace torsomorph

@@ -40,13 +40,6 @@ void quiet_vtk() {
   (void)once;
 }
 
-const DataField* find(const std::vector<DataField>& fields, const std::string& name) {
-  for (const DataField& f : fields) {
-    if (f.name == name) return &f;
-  }
-  return nullptr;
-}
-
 vtkSmartPointer<vtkDataArray> to_vtk(const DataField& f, int expected_count, const std::string& where) {
   if (f.count() != expected_count) {
     throw std::invalid_argument(where + ": field '" + f.name + "' has " + std::to_string(f.count()) + " values, expected " +
@@ -127,21 +120,6 @@ std::string extension(const fs::path& file) {
 }
 
 }  // namespace
-
-DataField DataField::scalar(std::string name, const Eigen::VectorXd& v, bool integer) {
-  return {std::move(name), v.transpose(), integer};
-}
-
-DataField DataField::vectors(std::string name, const Eigen::Matrix3Xd& v) { return {std::move(name), v, false}; }
-
-int PolyData::num_cells() const {
-  return (vertex_cells ? static_cast<int>(points.cols()) : 0) + static_cast<int>(lines.cols()) +
-         static_cast<int>(triangles.cols());
-}
-const DataField* PolyData::point_field(const std::string& name) const { return find(point_data, name); }
-const DataField* PolyData::cell_field(const std::string& name) const { return find(cell_data, name); }
-const DataField* TetGrid::point_field(const std::string& name) const { return find(point_data, name); }
-const DataField* TetGrid::cell_field(const std::string& name) const { return find(cell_data, name); }
 
 TriangleMesh read_surface(const fs::path& file) {
   quiet_vtk();
