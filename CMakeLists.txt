@@ -2,6 +2,7 @@ cmake_minimum_required(VERSION 3.18)
 project(torsomorph VERSION 0.1.0 LANGUAGES CXX)
 
 option(TORSOMORPH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TORSOMORPH_FUZZ "Build the parsers' libFuzzer targets with clang and run them in the test suite" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   # Eigen code at -O0 runs about 15x slower: default to an optimized build.
@@ -27,4 +28,16 @@ add_subdirectory(experiments)
 if(TORSOMORPH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  if(TORSOMORPH_FUZZ)
+    # The fuzz targets are a clang project of their own (tests/fuzz), built with this one.
+    find_program(TORSOMORPH_CLANGXX NAMES clang++ clang++-14 REQUIRED
+                 DOC "clang++ for the libFuzzer targets (Debian: clang libclang-rt-14-dev), or -DTORSOMORPH_FUZZ=OFF")
+    include(ExternalProject)
+    ExternalProject_Add(torsomorph_fuzz
+      SOURCE_DIR "${PROJECT_SOURCE_DIR}/tests/fuzz"
+      BINARY_DIR "${PROJECT_BINARY_DIR}/fuzz"
+      CMAKE_ARGS -DCMAKE_CXX_COMPILER=${TORSOMORPH_CLANGXX} -DCMAKE_BUILD_TYPE=RelWithDebInfo
+      INSTALL_COMMAND ""
+      BUILD_ALWAYS ON)
+  endif()
 endif()

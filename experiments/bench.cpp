@@ -3,6 +3,9 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
+
+#include <stdlib.h>
 
 #include <nlohmann/json.hpp>
 #include <cstdio>
@@ -65,8 +68,10 @@ void print(std::ostream& out, const std::string& title, const Totals& t) {
 void run_bench(const BenchOptions& options, std::ostream& out) {
   if (!options.fit_case.empty()) {
     // The whole fit, as `torsomorph fit` runs it, with the phases from its metrics.json.
-    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "torsomorph_bench_fit";
-    std::filesystem::remove_all(dir);
+    // A private temporary folder (never a fixed name someone else may own).
+    std::string tmpl = (std::filesystem::temp_directory_path() / "torsomorph_bench_XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("bench: cannot create a temporary folder in " + tmpl);
+    const std::filesystem::path scratch = tmpl, dir = scratch / "fit";
     FitOptions fo;
     fo.case_file = options.fit_case;
     fo.out = dir;
@@ -76,7 +81,7 @@ void run_bench(const BenchOptions& options, std::ostream& out) {
       const auto t0 = std::chrono::steady_clock::now();
       const int code = run_fit(fo);
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::ifstream in(dir / "metrics.json");
+      std::ifstream in((code == 3 ? std::filesystem::path(dir.string() + kNotConvergedSuffix) : dir) / "metrics.json");
       const nlohmann::json m = nlohmann::json::parse(in);
       char line[400];
       std::snprintf(line, sizeof line,
@@ -87,8 +92,8 @@ void run_bench(const BenchOptions& options, std::ostream& out) {
                     m["solver"]["iterations"].get<int>(), m["solver"]["time_s"]["factorization"].get<double>(),
                     m["timing"]["metrics_and_output_s"].get<double>(), code);
       out << line;
-      std::filesystem::remove_all(dir);
     }
+    std::filesystem::remove_all(scratch);
     out.flush();
   }
   if (options.template_generation) {

@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include <sys/stat.h>
+
 #include <nlohmann/json.hpp>
 
 #include "core/errors.h"
@@ -36,9 +38,11 @@ constexpr double kMinLevelSpacingMm = 8.0, kMaxLevelSpacingMm = 60.0;
 // Lateral or sagittal distance of a vertebra centre from the median of the annotated
 // centres: apical translations of severe curves stay under 150 mm.
 constexpr double kMaxCentreOffsetMm = 250.0;
-// Endplate lines: endplates are 25 to 50 mm wide (Panjabi); tilts stay below 45 deg even in
-// severe curves, and the sacral slope, the steepest, rarely passes 60 deg.
-constexpr double kMinEndplateMm = 5.0, kMaxEndplateMm = 150.0, kMaxEndplateTiltDeg = 60.0;
+// Endplate lines: endplates are 25 to 50 mm wide (Panjabi). The steepest frontal endplates
+// of the 481 AASCE 2019 radiographs reach 61 deg (curves of about 90 deg Cobb; one 156 deg
+// curve, beyond the 120 deg this format takes, reaches 87); sagittal endplate tilts (L5, the
+// steepest) stay below about 45 deg. A line steeper than 75 deg is drawn along the spine.
+constexpr double kMinEndplateMm = 5.0, kMaxEndplateMm = 150.0, kMaxEndplateTiltDeg = 75.0;
 // Chest width at rib 6: about 200 to 300 mm in adolescents (shared/data/anatomy-reference.md).
 constexpr double kMinChestWidthMm = 100.0, kMaxChestWidthMm = 500.0, kMaxChestTiltDeg = 30.0;
 // Iliac crest line: pelvic width 150 to 350 mm; obliquity a few degrees.
@@ -148,6 +152,20 @@ class Parser : public JsonReader {
     }
   }
 
+  // The mean distance between the highest and lowest annotated centres of one view, per level.
+  void check_spacing(const RadiographCalibration& r, const std::vector<std::pair<std::string, Pixel>>& centres,
+                     const std::string& scale_path, const char* which) const {
+    if (centres.size() < 2) return;
+    const int gaps = level_index(centres.back().first) - level_index(centres.front().first);
+    const double spacing = r.mm_per_px * (centres.back().second.y() - centres.front().second.y()) / gaps;
+    if (spacing < kMinLevelSpacingMm || spacing > kMaxLevelSpacingMm) {
+      fail(scale_path, "puts the " + std::string(which) + " centres of " + centres.front().first + " and " + centres.back().first + " " +
+                           human_number(spacing * gaps) + " mm apart, " + human_number(spacing) + " mm per level; vertebrae are " +
+                           human_number(kMinLevelSpacingMm) + " to " + human_number(kMaxLevelSpacingMm) +
+                           " mm apart: check the scale (or the centres)");
+    }
+  }
+
   // Distances that only make sense with the scales: a wrong scale or a stray point is
   // refused here, by name, instead of sending the solver to metres away.
   void check_geometry(const CaseFile& c) const {
@@ -161,20 +179,16 @@ class Parser : public JsonReader {
       for (const std::string& l : levels) {
         const VertebraAnnotation& a = c.vertebrae.at(l);
         const std::optional<ViewAnnotation>& v = frontal ? a.frontal : a.sagittal;
-        if (!v) continue;
-        centres.emplace_back(l, v->center);
-        check_line(r, v->endplate, "vertebrae." + l + "." + which + ".endplate", "the endplate line", kMinEndplateMm, kMaxEndplateMm,
-                   kMaxEndplateTiltDeg);
+        if (v) centres.emplace_back(l, v->center);
+      }
+      // The scale first (a wrong scale makes every length wrong), then the lines.
+      check_spacing(r, centres, scale_path, which);
+      for (const auto& [l, p] : centres) {
+        const VertebraAnnotation& a = c.vertebrae.at(l);
+        check_line(r, (frontal ? a.frontal : a.sagittal)->endplate, "vertebrae." + l + "." + which + ".endplate", "the endplate line",
+                   kMinEndplateMm, kMaxEndplateMm, kMaxEndplateTiltDeg);
       }
       if (centres.size() < 2) continue;
-      const int gaps = level_index(centres.back().first) - level_index(centres.front().first);
-      const double spacing = r.mm_per_px * (centres.back().second.y() - centres.front().second.y()) / gaps;
-      if (spacing < kMinLevelSpacingMm || spacing > kMaxLevelSpacingMm) {
-        fail(scale_path, "puts the " + std::string(which) + " centres of " + centres.front().first + " and " + centres.back().first + " " +
-                             human_number(spacing * gaps) + " mm apart, " + human_number(spacing) + " mm per level; vertebrae are " +
-                             human_number(kMinLevelSpacingMm) + " to " + human_number(kMaxLevelSpacingMm) +
-                             " mm apart: check the scale (or the centres)");
-      }
       std::vector<double> u;
       for (const auto& [l, p] : centres) u.push_back(p.x());
       std::nth_element(u.begin(), u.begin() + static_cast<long>(u.size() / 2), u.end());
@@ -368,7 +382,20 @@ CaseFile parse_case(const std::string& text, const std::filesystem::path& name) 
 }
 
 CaseFile read_case(const std::filesystem::path& file) {
-  return parse_case(read_input_file(file, std::size_t{64} << 20), file);
+  CaseFile c = parse_case(read_input_file(file, std::size_t{64} << 20), file);
+  // A radiograph that is missing is drawn without (the report says so); one that is not a
+  // regular file (a FIFO would block the pictures) or is too large to embed is refused now.
+  for (const char* view : {"frontal", "sagittal"}) {
+    const RadiographCalibration* r = std::string(view) == "frontal" ? &c.frontal : (c.sagittal ? &*c.sagittal : nullptr);
+    if (!r || r->image.empty()) continue;
+    const std::filesystem::path img = std::filesystem::absolute(file).parent_path() / r->image;
+    struct stat st {};
+    if (::stat(img.c_str(), &st) != 0) continue;
+    const std::string path = std::string("radiographs.") + view + ".image";
+    if (!S_ISREG(st.st_mode)) throw InputError(display_path(file), path, "names " + display_path(img) + ", which is not a regular file");
+    if (st.st_size > (off_t{256} << 20)) throw InputError(display_path(file), path, "names " + display_path(img) + ", larger than 256 MB");
+  }
+  return c;
 }
 
 }  // namespace torsomorph

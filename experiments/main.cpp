@@ -15,6 +15,7 @@
 #include "experiments/bench.h"
 #include "experiments/demo.h"
 #include "experiments/fit.h"
+#include "experiments/json_reader.h"
 #include "experiments/output_dir.h"
 #include "experiments/synthetic_case.h"
 #include "experiments/template_io.h"
@@ -22,16 +23,10 @@
 
 namespace {
 
-std::string human(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-
 // A finite number in [lo, hi], with the bounds printed as people write them (CLI11's own
 // range check lets NaN through and prints bounds with six decimals).
 CLI::Validator finite_range(double lo, double hi, const std::string& unit = "") {
-  const std::string range = human(lo) + " to " + human(hi) + (unit.empty() ? "" : " " + unit);
+  const std::string range = torsomorph::human_number(lo) + " to " + torsomorph::human_number(hi) + (unit.empty() ? "" : " " + unit);
   return CLI::Validator(
       [=](std::string& text) -> std::string {
         char* end = nullptr;
@@ -167,7 +162,7 @@ int main(int argc, char** argv) {
     }
     if (*example_cmd) {
       // The destination is checked before the template is generated.
-      torsomorph::write_file_atomically(example_out, "", example_force);
+      torsomorph::check_output_file(example_out, example_force);
       const torsomorph::TorsoTemplate tpl = torsomorph::generate_template(torsomorph::TemplateParameters{}, false);
       torsomorph::write_file_atomically(example_out, torsomorph::synthetic_case(tpl, torsomorph::example_spec(example_kind)).dump(1) + "\n",
                                         true);

@@ -357,7 +357,7 @@ fs::path OutputDir::commit(const std::string& suffix) {
   return dest;
 }
 
-void write_file_atomically(const fs::path& file, const std::string& content, bool overwrite, const std::string& option) {
+fs::path check_output_file(const fs::path& file, bool overwrite, const std::string& option) {
   const std::string s = file.string();
   OutputOptions o;
   o.option = option;
@@ -371,6 +371,22 @@ void write_file_atomically(const fs::path& file, const std::string& content, boo
     if (!fs::is_regular_file(st)) refuse(o, file, "exists and is not a regular file");
     if (!overwrite) refuse(o, file, "exists: it is left as it is (pass --force to replace it)");
   }
+  for (fs::path up = p.parent_path(); !up.empty(); up = up.parent_path()) {
+    const fs::file_status u = fs::status(up, ec);
+    if (fs::exists(u)) {
+      if (!fs::is_directory(u)) refuse(o, file, "cannot be created: " + display_path(up) + " is a file");
+      break;
+    }
+    if (up == up.parent_path()) break;
+  }
+  return p;
+}
+
+void write_file_atomically(const fs::path& file, const std::string& content, bool overwrite, const std::string& option) {
+  const fs::path p = check_output_file(file, overwrite, option);
+  OutputOptions o;
+  o.option = option;
+  std::error_code ec;
   const fs::path parent = p.parent_path();
   fs::create_directories(parent, ec);
   if (ec || !fs::is_directory(parent)) {

@@ -69,6 +69,10 @@ class OutputDir {
   int slot_ = -1;  // in the signal handler's list of folders to remove
 };
 
+/// Checks that `file` can be written by write_file_atomically, without writing it (so that
+/// a command can refuse a destination before its work); returns it absolute.
+std::filesystem::path check_output_file(const std::filesystem::path& file, bool overwrite, const std::string& option = "--out");
+
 /// Writes one file atomically (a hidden temporary sibling renamed over it). An existing
 /// file is replaced only with `overwrite`; a folder, an empty path or a trailing slash is
 /// an InputError naming `option`.

@@ -28,3 +28,19 @@ add_dependencies(experiments_tests torsomorph)
 target_include_directories(core_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/..")
 target_compile_definitions(experiments_tests PRIVATE TORSOMORPH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
                                                    TORSOMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The parsers' fuzz targets (tests/fuzz, built with clang by the top-level CMakeLists), each
+# run for TORSOMORPH_FUZZ_SECONDS on its seeds and kept regression inputs.
+if(TORSOMORPH_FUZZ)
+  set(TORSOMORPH_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs in the test suite")
+  set(fuzz "${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+  add_test(NAME Fuzz.CaseParser
+           COMMAND "${fuzz}/run" "${PROJECT_BINARY_DIR}/fuzz/fuzz_case" "${PROJECT_BINARY_DIR}/fuzz/work_case"
+                   ${TORSOMORPH_FUZZ_SECONDS} 65536 "${fuzz}/regressions/case" "${PROJECT_SOURCE_DIR}/examples" "${fuzz}/seeds/case")
+  add_test(NAME Fuzz.TemplateReader
+           COMMAND "${fuzz}/run" "${PROJECT_BINARY_DIR}/fuzz/fuzz_template" "${PROJECT_BINARY_DIR}/fuzz/work_template"
+                   ${TORSOMORPH_FUZZ_SECONDS} 200000 "${fuzz}/regressions/template" "${fuzz}/seeds/template")
+  math(EXPR fuzz_timeout "${TORSOMORPH_FUZZ_SECONDS} + 300")
+  # Started first (the highest cost), so that they run beside the short tests.
+  set_tests_properties(Fuzz.CaseParser Fuzz.TemplateReader PROPERTIES TIMEOUT ${fuzz_timeout} COST 10000)
+endif()

@@ -1,5 +1,9 @@
 #include "experiments/case_file.h"
 
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -139,6 +143,141 @@ TEST(CaseFile, RejectsEveryErrorOfTheSpecWithFileAndPath) {
     EXPECT_NE(std::string(e.what()).find("bad.json: is not valid JSON"), std::string::npos) << e.what();
   }
   EXPECT_THROW(read_case("/nonexistent/case.json"), InputError);
+}
+
+TEST(CaseFile, RefusesWhatIsOutsidePhysicalBoundsNamingThePath) {
+  json c = valid_case();
+  for (double s : {1e308, 1e-320, 1e-308, 0.001, 50.0}) {
+    c["radiographs"]["frontal"]["mm_per_px"] = s;
+    expect_error(c, "radiographs.frontal.mm_per_px: is ");
+  }
+  c = valid_case();
+  c["radiographs"]["sagittal"]["ruler"]["length_mm"] = 1e308;
+  expect_error(c, "radiographs.sagittal.ruler.length_mm: is 1e+308 mm");
+  c["radiographs"]["sagittal"]["ruler"]["length_mm"] = 1e-3;
+  expect_error(c, "radiographs.sagittal.ruler: gives 3e-06 mm per pixel");
+  // A scale that is a valid number but makes the spine 0.8 m per level.
+  c = valid_case();
+  c["radiographs"]["frontal"]["mm_per_px"] = 4.0;
+  expect_error(c, "radiographs.frontal.mm_per_px: puts the frontal centres of T1 and L5");
+  c = valid_case();
+  c["vertebrae"]["T7"]["frontal"]["center"][0] = 1e300;
+  expect_error(c, "vertebrae.T7.frontal.center[0]: must be between -1e+06 and 1e+06");
+  c["vertebrae"]["T7"]["frontal"]["center"][0] = 5000;
+  expect_error(c, "vertebrae.T7.frontal.center: lies 1260 mm sideways");
+  c = valid_case();
+  c["vertebrae"]["T7"]["frontal"]["endplate"] = {{800, 900}, {802, 960}};
+  expect_error(c, "vertebrae.T7.frontal.endplate: the endplate line is 88.09");
+  c["vertebrae"]["T7"]["frontal"]["endplate"] = {{800, 900}, {803, 900}};
+  expect_error(c, "vertebrae.T7.frontal.endplate: the endplate line is 0.9 mm long");
+  c = valid_case();
+  c["vertebrae"]["T7"]["sagittal"]["endplate"] = {{640, 900}, {641, 1000}};
+  expect_error(c, "vertebrae.T7.sagittal.endplate");
+  c = valid_case();
+  c["rib_cage_width"]["frontal"] = {{800, 700}, {800, 1300}};
+  expect_error(c, "rib_cage_width.frontal: the rib-cage width line is 90 deg from horizontal");
+  c["rib_cage_width"]["frontal"] = {{800, 700}, {900, 700}};
+  expect_error(c, "rib_cage_width.frontal: the rib-cage width line is 30 mm long");
+  c["rib_cage_width"]["frontal"] = {{500, 700}, {1100, 1300}};
+  expect_error(c, "rib_cage_width.frontal: the rib-cage width line is 45 deg from horizontal");
+  c = valid_case();
+  c["pelvis"]["frontal"]["iliac_crests"] = {{700, 1700}, {710, 1700}};
+  expect_error(c, "pelvis.frontal.iliac_crests: the iliac crest line is 3 mm long");
+  c = valid_case();
+  c["pelvis"]["frontal"]["sacrum_center"] = {800, 30000};
+  expect_error(c, "pelvis.frontal.sacrum_center: lies 0 mm sideways and 8496 mm below the lowest annotated centre (L5)");
+  c = valid_case();
+  c["subject"]["age_years"] = 1e300;
+  expect_error(c, "subject.age_years: must be between 0 and 120");
+}
+
+TEST(CaseFile, RefusesDuplicateKeysFractionalLevelsAndUnknownMeasurements) {
+  std::string text = valid_case().dump();
+  text.replace(text.find("\"format\""), 0, "\"format\":\"torsomorph-case/1\",");
+  try {
+    parse_case(text, "case.json");
+    FAIL() << "accepted a duplicate key";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.location(), "format");
+    EXPECT_NE(e.problem().find("given twice"), std::string::npos);
+  }
+  // The path of a duplicate deep inside arrays and objects.
+  text = valid_case().dump();
+  const std::string key = "\"center\":[800,1040.0]";
+  ASSERT_NE(text.find(key), std::string::npos) << text;
+  text.replace(text.find(key), 0, key + ",");
+  try {
+    parse_case(text, "case.json");
+    FAIL() << "accepted a duplicate key";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.location(), "vertebrae.T9.frontal.center");
+  }
+  json c = valid_case();
+  c["rib_cage_width"]["level"] = 6.5;
+  expect_error(c, "rib_cage_width.level: must be a whole number, got 6.5");
+  c["rib_cage_width"]["level"] = 6.0;
+  EXPECT_EQ(parse_case(c.dump(), "case.json").rib_cage_width->level, 6);
+  c = valid_case();
+  c["measurements"]["MT_Cob_deg"] = 20;
+  expect_error(c, "measurements.MT_Cob_deg: is not a metric name");
+  c = valid_case();
+  c["measurements"] = {{"RVA_L6_deg", 101}, {"RVAD_8_deg", 35}, {"RH_10_mm", 39}, {"AVBR", 0.64}, {"STNT_y_mm", 165}};
+  EXPECT_EQ(parse_case(c.dump(), "case.json").measurements.size(), 5u);
+  c["measurements"]["RH_13_mm"] = 1;
+  expect_error(c, "measurements.RH_13_mm: is not a metric name");
+  c = valid_case();
+  c["measurements"]["TK_deg"] = 1e6;
+  expect_error(c, "measurements.TK_deg: must be between -180 and 180");
+}
+
+// The physical bounds must not refuse real patients: every AASCE 2019 radiograph whose
+// vertebrae run down the image (the orientation rule) and whose curves are within the
+// format's 120 deg, as a frontal-only case whose scale puts T1 to L5 at 430 mm (an
+// adolescent spine), is accepted.
+TEST(CaseFile, AcceptsEveryRealAasceRadiographInTheImageOrientation) {
+  std::ifstream in(std::string(TORSOMORPH_SHARED_DIR) + "/data/aasce/training.csv");
+  ASSERT_TRUE(in) << "shared/data/aasce/training.csv";
+  std::string line;
+  std::getline(in, line);
+  const char* names[] = {"T1", "T2", "T3", "T4", "T5", "T6", "T7", "T8", "T9", "T10", "T11", "T12", "L1", "L2", "L3", "L4", "L5"};
+  int accepted = 0, ordered = 0;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::string cell;
+    std::vector<double> v;
+    double cobb = 0.0;
+    for (int k = 0; std::getline(row, cell, ','); ++k) {
+      if (k == 3) cobb = std::stod(cell);
+      if (k >= 6) v.push_back(std::stod(cell));
+    }
+    ASSERT_EQ(v.size(), 136u);
+    if (cobb > 120.0) continue;
+    json c;
+    c["format"] = "torsomorph-case/1";
+    bool monotone = true;
+    double last = -1e9;
+    std::vector<std::array<double, 2>> centre(17);
+    for (int i = 0; i < 17; ++i) {
+      const double* p = &v[static_cast<size_t>(8 * i)];
+      centre[static_cast<size_t>(i)] = {0.25 * (p[0] + p[2] + p[4] + p[6]), 0.25 * (p[1] + p[3] + p[5] + p[7])};
+      monotone = monotone && centre[static_cast<size_t>(i)][1] > last;
+      last = centre[static_cast<size_t>(i)][1];
+      c["vertebrae"][names[i]]["frontal"] = {{"center", {centre[static_cast<size_t>(i)][0], centre[static_cast<size_t>(i)][1]}},
+                                             {"endplate", {{p[0], p[1]}, {p[2], p[3]}}}};
+    }
+    if (!monotone) continue;
+    ++ordered;
+    const double span = std::hypot(centre[16][0] - centre[0][0], centre[16][1] - centre[0][1]);
+    c["radiographs"]["frontal"] = {{"mm_per_px", 430.0 / span}, {"patient_left", "image_right"}};
+    try {
+      parse_case(c.dump(), "aasce.json");
+      ++accepted;
+    } catch (const InputError& e) {
+      ADD_FAILURE() << line.substr(0, 40) << ": " << e.what();
+    }
+  }
+  EXPECT_GT(ordered, 440);
+  EXPECT_EQ(accepted, ordered);
 }
 
 }  // namespace

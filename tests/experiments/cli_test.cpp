@@ -11,26 +11,16 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/command.h"
+
+namespace torsomorph {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int code;
-  std::string output;
-};
+using test::CommandResult;
 
-CommandResult run(const std::string& args) {
-  // One log per process: CTest runs the tests of this file in parallel processes.
-  const fs::path log = fs::temp_directory_path() / ("torsomorph_cli_test_" + std::to_string(::getpid()) + ".log");
-  const std::string cmd = std::string(TORSOMORPH_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
-}
+CommandResult run(const std::string& args) { return test::run_torsomorph(args); }
 
 TEST(Cli, DemoWritesAConvergedResult) {
   const fs::path out = fs::temp_directory_path() / "torsomorph_cli_demo";
@@ -97,3 +87,4 @@ TEST(Cli, UnknownSubcommandIsAnError) {
 }
 
 }  // namespace
+}  // namespace torsomorph

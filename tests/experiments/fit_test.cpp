@@ -12,25 +12,17 @@
 
 #include "meshing/vtk_io.h"
 
+#include "tests/command.h"
+
+namespace torsomorph {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int code;
-  std::string output;
-};
+using test::CommandResult;
 
-Result run(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / ("torsomorph_fit_test_" + std::to_string(::getpid()) + ".log");
-  const int status = std::system((std::string(TORSOMORPH_EXE) + " " + args + " > " + log.string() + " 2>&1").c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
-}
+CommandResult run(const std::string& args) { return test::run_torsomorph(args); }
 
 fs::path example(const std::string& name) { return fs::path(TORSOMORPH_SOURCE_DIR) / "examples" / (name + ".json"); }
 
@@ -59,7 +51,7 @@ void expect_reproduces_measurements(const json& m) {
 
 TEST(Fit, RightThoracicLeftLumbarWithSoftTissueReproducesTheSpineAndWritesReadableOutputs) {
   const fs::path out = fresh("rtll");
-  const Result r = run("fit " + example("rt_ll").string() + " --quiet --resolution coarse --out " + out.string());
+  const CommandResult r = run("fit " + example("rt_ll").string() + " --quiet --resolution coarse --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* f : {"model.pvd", "bones.vtp", "tissue.vtu", "targets.vtp", "joints.vtp", "metrics.json", "report.md",
                         "frontal.svg", "sagittal.svg", "convergence.csv"}) {
@@ -92,7 +84,7 @@ TEST(Fit, RightThoracicLeftLumbarWithSoftTissueReproducesTheSpineAndWritesReadab
 
 TEST(Fit, MissingSagittalVerticesAndDetectedCurvesWithoutSoftTissue) {
   const fs::path out = fresh("partial");
-  const Result r = run("fit " + example("thoracic_partial").string() + " --quiet --no-soft-tissue --out " + out.string());
+  const CommandResult r = run("fit " + example("thoracic_partial").string() + " --quiet --no-soft-tissue --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   const json m = read_json(out / "metrics.json");
   expect_reproduces_measurements(m);
@@ -110,7 +102,7 @@ TEST(Fit, PartialSagittalCaseConvergesWithSoftTissueAtTheDefaultResolution) {
   // Apex near-constraints whose flexion weight is zero (no sagittal annotation) once made
   // the projected Hessian nearly singular; the Gauss-Newton stand-in keeps this quick.
   const fs::path out = fresh("partial_tissue");
-  const Result r = run("fit " + example("thoracic_partial").string() + " --quiet --out " + out.string());
+  const CommandResult r = run("fit " + example("thoracic_partial").string() + " --quiet --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   const json m = read_json(out / "metrics.json");
   expect_reproduces_measurements(m);
@@ -120,7 +112,7 @@ TEST(Fit, PartialSagittalCaseConvergesWithSoftTissueAtTheDefaultResolution) {
 
 TEST(Fit, FrontalOnlyCaseTakesTheSagittalProfileFromTheTemplate) {
   const fs::path out = fresh("frontal");
-  const Result r = run("fit " + example("frontal_only").string() + " --quiet --resolution coarse --out " + out.string());
+  const CommandResult r = run("fit " + example("frontal_only").string() + " --quiet --resolution coarse --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   const json m = read_json(out / "metrics.json");
   expect_reproduces_measurements(m);
@@ -141,7 +133,7 @@ TEST(Fit, BundledExamplesAreWhatExampleCaseWrites) {
 TEST(Fit, UsesACustomTemplateFolder) {
   const fs::path dir = fresh("custom_template");
   ASSERT_EQ(run("template --quiet --resolution coarse --rib-cage-width 230 --out " + (dir / "tpl").string()).code, 0);
-  const Result r = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
+  const CommandResult r = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
                        (dir / "out").string());
   ASSERT_EQ(r.code, 0) << r.output;
   const json m = read_json(dir / "out/metrics.json");
@@ -149,7 +141,7 @@ TEST(Fit, UsesACustomTemplateFolder) {
   expect_reproduces_measurements(m);
   // A broken template folder is refused like a bad case.
   fs::remove(dir / "tpl/bones/T3.vtp");
-  const Result bad = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
+  const CommandResult bad = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
                          (dir / "out2").string());
   EXPECT_EQ(bad.code, 2) << bad.output;
   EXPECT_NE(bad.output.find("T3.vtp"), std::string::npos) << bad.output;
@@ -167,7 +159,7 @@ TEST(Fit, DrawsOverTheRadiographTheCaseNames) {
   c["radiographs"]["frontal"]["image"] = "frontal.png";
   c["radiographs"]["sagittal"]["image"] = "missing.jpg";
   std::ofstream(dir / "case.json") << c.dump();
-  const Result r = run("fit " + (dir / "case.json").string() + " --quiet --no-soft-tissue --out " + (dir / "out").string());
+  const CommandResult r = run("fit " + (dir / "case.json").string() + " --quiet --no-soft-tissue --out " + (dir / "out").string());
   ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream in(dir / "out/frontal.svg");
   std::stringstream svg;
@@ -209,7 +201,7 @@ TEST(Fit, RealAasceRadiographsAsFrontalOnlyCases) {
     const fs::path file = dir / ("case" + std::to_string(row) + ".json");
     std::ofstream(file) << c.dump();
     const fs::path out = dir / ("out" + std::to_string(row));
-    const Result r = run("fit " + file.string() + " --quiet --no-soft-tissue --out " + out.string());
+    const CommandResult r = run("fit " + file.string() + " --quiet --no-soft-tissue --out " + out.string());
     ASSERT_EQ(r.code, 0) << "row " << row << ": " << r.output;
     const json m = read_json(out / "metrics.json");
     double case_major = 0.0, model_major = 0.0;
@@ -228,7 +220,7 @@ TEST(Fit, BadCasesExitTwoAndLeaveNothing) {
   c["vertebrae"]["T7"]["frontal"]["endplate"][1] = c["vertebrae"]["T7"]["frontal"]["endplate"][0];
   std::ofstream(dir / "case.json") << c.dump();
   const fs::path out = dir / "out";
-  Result r = run("fit " + (dir / "case.json").string() + " --quiet --out " + out.string());
+  CommandResult r = run("fit " + (dir / "case.json").string() + " --quiet --out " + out.string());
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("vertebrae.T7.frontal.endplate[1]"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
@@ -248,7 +240,7 @@ TEST(Fit, ASolveThatDoesNotConvergeExitsThreeUnderAnHonestName) {
   fs::create_directories(dir);
   std::ofstream(dir / "params.json") << R"({"solver": {"max_iterations": 1}})";
   const fs::path out = dir / "out";
-  const Result r = run("fit " + example("rt_ll").string() + " --quiet --no-soft-tissue --params " +
+  const CommandResult r = run("fit " + example("rt_ll").string() + " --quiet --no-soft-tissue --params " +
                        (dir / "params.json").string() + " --out " + out.string());
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_FALSE(fs::exists(out));
@@ -259,15 +251,16 @@ TEST(Fit, ASolveThatDoesNotConvergeExitsThreeUnderAnHonestName) {
 TEST(Fit, ParamsPrintsTheFullDefaultThatFitAcceptsBack) {
   const fs::path dir = fresh("params");
   fs::create_directories(dir);
-  const Result p = run("params");
+  const CommandResult p = run("params");
   ASSERT_EQ(p.code, 0);
   std::ofstream(dir / "params.json") << p.output;
   const json j = json::parse(p.output);
   EXPECT_EQ(j["weights"]["apex"]["rotation_Nm_per_rad"][0].get<double>(), 1e12);
-  const Result r = run("fit " + example("rt_ll").string() + " --quiet --no-soft-tissue --params " + (dir / "params.json").string() +
+  const CommandResult r = run("fit " + example("rt_ll").string() + " --quiet --no-soft-tissue --params " + (dir / "params.json").string() +
                        " --out " + (dir / "out").string());
   EXPECT_EQ(r.code, 0) << r.output;
   fs::remove_all(dir);
 }
 
 }  // namespace
+}  // namespace torsomorph

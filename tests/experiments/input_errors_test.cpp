@@ -18,25 +18,17 @@
 
 #include "meshing/vtk_io.h"
 
+#include "tests/command.h"
+
+namespace torsomorph {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int code;
-  std::string output;
-};
+using test::CommandResult;
 
-Result run(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / ("torsomorph_input_errors_" + std::to_string(::getpid()) + ".log");
-  const int status = std::system((std::string(TORSOMORPH_EXE) + " " + args + " > " + log.string() + " 2>&1 < /dev/null").c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
-}
+CommandResult run(const std::string& args) { return test::run_torsomorph(args); }
 
 std::string shell_arg(const fs::path& p) { return "'" + p.string() + "'"; }
 
@@ -122,7 +114,7 @@ class InputErrors : public ::testing::Test {
     root_ = new fs::path(fs::temp_directory_path() / ("torsomorph_input_errors_" + std::to_string(::getpid())));
     fs::remove_all(*root_);
     fs::create_directories(*root_);
-    const Result r = run("template --quiet --resolution coarse --out " + shell_arg(*root_ / "template"));
+    const CommandResult r = run("template --quiet --resolution coarse --out " + shell_arg(*root_ / "template"));
     ASSERT_EQ(r.code, 0) << r.output;
   }
   static void TearDownTestSuite() {
@@ -154,7 +146,7 @@ TEST_F(InputErrors, EveryKeptFailingInputIsRefusedWithItsFileAndLocationBeforeAn
       args = "fit " + shell_arg(example("rt_ll")) + " --template " + shell_arg(dir / "tpl");
       edited = dir / "tpl" / (c["expect"].get<std::string>().find("tissue.vtu") == 0 ? "tissue.vtu" : "template.json");
     } else if (is_params) {
-      const Result p = run("params");
+      const CommandResult p = run("params");
       ASSERT_EQ(p.code, 0);
       json j = json::parse(p.output);
       apply_json_edits(j, c["edits"]);
@@ -168,7 +160,7 @@ TEST_F(InputErrors, EveryKeptFailingInputIsRefusedWithItsFileAndLocationBeforeAn
       args = "fit " + shell_arg(dir / "case.json");
       edited = dir / "case.json";
     }
-    const Result r = run(args + " --out " + shell_arg(dir / "out"));
+    const CommandResult r = run(args + " --out " + shell_arg(dir / "out"));
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find(c["expect"].get<std::string>()), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(edited.filename().string()), std::string::npos) << "the file is named: " << r.output;
@@ -186,7 +178,7 @@ TEST_F(InputErrors, OutputFoldersThatAreNotResultsAreRefusedBeforeAnyWorkAndKept
   fs::copy_file(example("rt_ll"), dir / "P/case.json");
   const std::string fit = "fit " + shell_arg(dir / "P/case.json") + " --no-soft-tissue --resolution coarse";
   auto refused = [&](const std::string& out, const std::string& why) {
-    const Result r = run(fit + " --out " + out);
+    const CommandResult r = run(fit + " --out " + out);
     EXPECT_EQ(r.code, 2) << out << ": " << r.output;
     EXPECT_NE(r.output.find(why), std::string::npos) << out << ": " << r.output;
     EXPECT_EQ(r.output.find("fit: template"), std::string::npos) << "refused before any work: " << r.output;
@@ -213,7 +205,7 @@ TEST_F(InputErrors, OutputFoldersThatAreNotResultsAreRefusedBeforeAnyWorkAndKept
 
   // A trailing slash names the folder; a second run replaces the first result.
   for (int i = 0; i < 2; ++i) {
-    const Result r = run(fit + " --quiet --out " + shell_arg(dir.string() + "/res/"));
+    const CommandResult r = run(fit + " --quiet --out " + shell_arg(dir.string() + "/res/"));
     ASSERT_EQ(r.code, 0) << r.output;
   }
   EXPECT_TRUE(fs::exists(dir / "res/metrics.json"));
@@ -230,17 +222,17 @@ TEST_F(InputErrors, SigtermOrSigintDuringAFitLeavesNoPartialFolder) {
   fs::create_directories(dir);
   for (const auto& [sig, status] : {std::pair{"TERM", "status=143"}, std::pair{"INT", "status=130"}}) {
     // The fit takes seconds; the signal comes after its staging folder exists.
-    const Result r = run("fit " + shell_arg(example("rt_ll")) + " --quiet --out " + shell_arg(dir / "res") + " & pid=$!; sleep 0.7; kill -" +
+    const CommandResult r = run("fit " + shell_arg(example("rt_ll")) + " --quiet --out " + shell_arg(dir / "res") + " & pid=$!; sleep 0.7; kill -" +
                          sig + " $pid; wait $pid 2>/dev/null; echo status=$?");
     EXPECT_NE(r.output.find(status), std::string::npos) << sig << ": killed by the signal (128 + n): " << r.output;
     EXPECT_FALSE(fs::exists(dir / "res"));
     EXPECT_EQ(partial_folders(dir), 0) << sig;
   }
   // A kill -9 leaves one behind; the next run beside it sweeps it.
-  const Result k = run("fit " + shell_arg(example("rt_ll")) + " --quiet --out " + shell_arg(dir / "res") +
+  const CommandResult k = run("fit " + shell_arg(example("rt_ll")) + " --quiet --out " + shell_arg(dir / "res") +
                        " & pid=$!; sleep 0.7; kill -KILL $pid; wait $pid 2>/dev/null; echo status=$?");
   EXPECT_EQ(partial_folders(dir), 1) << k.output;
-  const Result again = run("fit " + shell_arg(example("rt_ll")) + " --quiet --no-soft-tissue --resolution coarse --out " + shell_arg(dir / "res"));
+  const CommandResult again = run("fit " + shell_arg(example("rt_ll")) + " --quiet --no-soft-tissue --resolution coarse --out " + shell_arg(dir / "res"));
   EXPECT_EQ(again.code, 0) << again.output;
   EXPECT_EQ(partial_folders(dir), 0);
 }
@@ -249,7 +241,7 @@ TEST_F(InputErrors, PathsOfAnyBytesWorkAndAreStoredEscaped) {
   const fs::path dir = *root_ / "caf\xe9";
   fs::create_directories(dir);
   fs::copy_file(example("frontal_only"), dir / "cas\xe9.json");
-  const Result r = run("fit " + shell_arg(dir / "cas\xe9.json") + " --quiet --no-soft-tissue --resolution coarse --out " + shell_arg(dir / "r\xe9s"));
+  const CommandResult r = run("fit " + shell_arg(dir / "cas\xe9.json") + " --quiet --no-soft-tissue --resolution coarse --out " + shell_arg(dir / "r\xe9s"));
   ASSERT_EQ(r.code, 0) << r.output;
   const json m = read_json(dir / "r\xe9s/metrics.json");
   EXPECT_NE(m["case"]["file"].get<std::string>().find("caf\\xE9/cas\\xE9.json"), std::string::npos) << m["case"]["file"];
@@ -259,16 +251,23 @@ TEST_F(InputErrors, FifosFoldersAndMissingFilesAreRefusedWithoutHanging) {
   const fs::path dir = *root_ / "special";
   fs::create_directories(dir);
   ASSERT_EQ(::mkfifo((dir / "fifo.json").c_str(), 0644), 0);
-  const Result fifo = run("fit " + shell_arg(dir / "fifo.json") + " --out " + shell_arg(dir / "a"));
+  const CommandResult fifo = run("fit " + shell_arg(dir / "fifo.json") + " --out " + shell_arg(dir / "a"));
   EXPECT_EQ(fifo.code, 2);
   EXPECT_NE(fifo.output.find("not a regular file"), std::string::npos) << fifo.output;
-  const Result folder = run("fit " + shell_arg(dir) + " --out " + shell_arg(dir / "b"));
+  const CommandResult folder = run("fit " + shell_arg(dir) + " --out " + shell_arg(dir / "b"));
   EXPECT_EQ(folder.code, 2);
   EXPECT_NE(folder.output.find("is a folder"), std::string::npos) << folder.output;
-  const Result params = run("fit " + shell_arg(example("rt_ll")) + " --params " + shell_arg(dir / "fifo.json") + " --out " + shell_arg(dir / "c"));
+  const CommandResult params = run("fit " + shell_arg(example("rt_ll")) + " --params " + shell_arg(dir / "fifo.json") + " --out " + shell_arg(dir / "c"));
   EXPECT_EQ(params.code, 2);
   EXPECT_NE(params.output.find("not a regular file"), std::string::npos) << params.output;
-  const Result missing = run("fit " + shell_arg(dir / "nope.json") + " --out " + shell_arg(dir / "d"));
+  // A radiograph named by the case that is a FIFO would block the pictures after the solve.
+  json c = read_json(example("rt_ll"));
+  c["radiographs"]["frontal"]["image"] = "fifo.json";
+  write_text(dir / "with_image.json", c.dump(1));
+  const CommandResult image = run("fit " + shell_arg(dir / "with_image.json") + " --out " + shell_arg(dir / "e"));
+  EXPECT_EQ(image.code, 2);
+  EXPECT_NE(image.output.find("radiographs.frontal.image: names"), std::string::npos) << image.output;
+  const CommandResult missing = run("fit " + shell_arg(dir / "nope.json") + " --out " + shell_arg(dir / "d"));
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.output.find("no such file"), std::string::npos) << missing.output;
   EXPECT_EQ(partial_folders(dir), 0);
@@ -279,30 +278,31 @@ TEST_F(InputErrors, CommandLineValuesAreCheckedWithHumanRanges) {
   fs::create_directories(dir);
   for (const std::string& bad : {std::string("--max-tet-volume nan"), std::string("--max-tet-volume 1e-9"), std::string("--stature 1e308"),
                                  std::string("--age inf"), std::string("--kyphosis abc")}) {
-    const Result r = run("template --quiet " + bad + " --out " + shell_arg(dir / "tpl"));
+    const CommandResult r = run("template --quiet " + bad + " --out " + shell_arg(dir / "tpl"));
     EXPECT_EQ(r.code, 2) << bad << ": " << r.output;
     EXPECT_LT(r.output.size(), 200u) << bad << ": " << r.output;
     EXPECT_NE(r.output.find(" to "), std::string::npos) << bad << ": the range is printed: " << r.output;
     EXPECT_FALSE(fs::exists(dir / "tpl"));
   }
-  const Result iters = run("demo --quiet --max-iterations 2.7 --out " + shell_arg(dir / "demo"));
+  const CommandResult iters = run("demo --quiet --max-iterations 2.7 --out " + shell_arg(dir / "demo"));
   EXPECT_EQ(iters.code, 2) << iters.output;
   EXPECT_NE(iters.output.find("whole number"), std::string::npos) << iters.output;
 }
 
 TEST_F(InputErrors, ExampleCaseRefusesFoldersAndExistingFilesAndCreatesMissingFolders) {
   const fs::path dir = *root_ / "example_case";
-  const Result made = run("example-case rt_ll --out " + shell_arg(dir / "new/sub/case.json"));
+  const CommandResult made = run("example-case rt_ll --out " + shell_arg(dir / "new/sub/case.json"));
   ASSERT_EQ(made.code, 0) << made.output;
   EXPECT_EQ(read_json(dir / "new/sub/case.json"), read_json(example("rt_ll")));
   write_text(dir / "mine.json", "{\"mine\": 1}");
-  const Result existing = run("example-case rt_ll --out " + shell_arg(dir / "mine.json"));
+  const CommandResult existing = run("example-case rt_ll --out " + shell_arg(dir / "mine.json"));
   EXPECT_EQ(existing.code, 2);
   EXPECT_NE(existing.output.find("--force"), std::string::npos) << existing.output;
   EXPECT_EQ(read_text(dir / "mine.json"), "{\"mine\": 1}");
-  const Result folder = run("example-case rt_ll --out " + shell_arg(dir / "new"));
+  const CommandResult folder = run("example-case rt_ll --out " + shell_arg(dir / "new"));
   EXPECT_EQ(folder.code, 2);
   EXPECT_NE(folder.output.find("is a folder"), std::string::npos) << folder.output;
 }
 
 }  // namespace
+}  // namespace torsomorph

@@ -1,6 +1,7 @@
 #include "experiments/template_io.h"
 
 #include <fstream>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -125,6 +126,49 @@ TEST(TemplateIo, RefusesBrokenMeshesUnknownBonesAndMissingLandmarks) {
   expect_refused(dir, "is not valid JSON");
   fs::remove_all(dir);
   expect_refused(dir, "is not a template folder");
+}
+
+// A template.json read with its meshes from memory: the folder's meshes, one of them spoiled.
+class SpoiledFiles : public TemplateFiles {
+ public:
+  SpoiledFiles(fs::path dir, std::string spoiled) : dir_(std::move(dir)), spoiled_(std::move(spoiled)) {}
+  std::string name(const std::string& rel) const override { return rel; }
+  std::string problem(const std::string&) const override { return ""; }
+  TriangleMesh surface(const std::string& rel) const override {
+    TriangleMesh m = read_surface(dir_ / rel);
+    if (rel == spoiled_) m.vertices(1, 3) = std::numeric_limits<double>::quiet_NaN();
+    return m;
+  }
+  TetGrid tissue(const std::string& rel) const override {
+    TetGrid g = read_vtu(dir_ / rel);
+    if (rel == spoiled_) g.tets(2, 5) = -7;
+    return g;
+  }
+
+ private:
+  fs::path dir_;
+  std::string spoiled_;
+};
+
+std::string refusal(const fs::path& dir, const std::string& spoiled) {
+  std::ifstream in(dir / "template.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  try {
+    template_from_json(text, "template.json", SpoiledFiles(dir, spoiled));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TemplateIo, MeshesFromAnySourceAreCheckedForFinitePointsAndValidIndices) {
+  const fs::path dir = written("spoiled");
+  EXPECT_EQ(refusal(dir, ""), "");
+  EXPECT_NE(refusal(dir, "bones/T7.vtp").find("bones/T7.vtp: bones[6].surface: point 3 has coordinate nan"), std::string::npos)
+      << refusal(dir, "bones/T7.vtp");
+  EXPECT_NE(refusal(dir, "tissue.vtu").find("tissue.vtu: tissue.mesh: tetrahedron 5 names point -7"), std::string::npos)
+      << refusal(dir, "tissue.vtu");
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -1,0 +1,35 @@
+# libFuzzer targets over the two parsers of user files: the case parser (with the targets
+# built from an accepted case) and the template reader (template.json with meshes held in
+# memory). A project of its own, built with clang (libFuzzer, AddressSanitizer,
+# UndefinedBehaviorSanitizer) by the main build through ExternalProject; only the
+# VTK- and CGAL-free sources of the parsers are compiled here.
+cmake_minimum_required(VERSION 3.18)
+project(torsomorph_fuzz LANGUAGES CXX)
+
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "the fuzz targets need clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+
+set(root "${CMAKE_CURRENT_SOURCE_DIR}/../..")
+set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all)
+add_library(fuzz_parsers STATIC
+  "${root}/core/errors.cpp" "${root}/core/so3.cpp"
+  "${root}/meshing/torso_template.cpp" "${root}/meshing/triangle_mesh.cpp" "${root}/meshing/vtk_data.cpp"
+  "${root}/experiments/case_file.cpp" "${root}/experiments/curves.cpp" "${root}/experiments/input_file.cpp"
+  "${root}/experiments/json_reader.cpp" "${root}/experiments/metric_names.cpp" "${root}/experiments/targets.cpp"
+  "${root}/experiments/template_reader.cpp")
+target_include_directories(fuzz_parsers PUBLIC "${root}")
+target_link_libraries(fuzz_parsers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_options(fuzz_parsers PUBLIC -g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link ${sanitizers})
+target_link_options(fuzz_parsers PUBLIC ${sanitizers})
+
+foreach(target fuzz_case fuzz_template)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE fuzz_parsers)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+endforeach()
+target_compile_definitions(fuzz_case PRIVATE TORSOMORPH_EXAMPLES_DIR="${root}/examples")
