@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <limits>
 #include <map>
+#include <stdexcept>
 
 #include "experiments/case_file.h"
 #include "experiments/curves.h"
@@ -212,6 +213,52 @@ nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks, const std
     }
   }
   return m;
+}
+
+std::optional<double> Metrics::value(const std::string& name) const {
+  const auto it = values.find(name);
+  return it == values.end() ? std::nullopt : std::optional<double>(it->second);
+}
+
+Metrics measure(const std::vector<Landmark>& landmarks, const std::map<std::string, const TriangleMesh*>& bones) {
+  const nlohmann::json j = compute_metrics(landmarks, bones);
+  Metrics m;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (it.key() == "curves") continue;
+    if (!is_metric_name(it.key())) throw std::logic_error("compute_metrics: '" + it.key() + "' is not a metric of metrics.md");
+    m.values[it.key()] = it.value().get<double>();
+  }
+  for (const nlohmann::json& c : j["curves"]) {
+    MetricCurve k;
+    k.upper_end = c["upper_end"];
+    k.lower_end = c["lower_end"];
+    k.apex = c["apex"];
+    k.convex_side = c["convex_side"];
+    k.cobb_deg = c["cobb_deg"];
+    if (c.contains("cobb_lower_endplate_deg")) k.cobb_lower_endplate_deg = c["cobb_lower_endplate_deg"].get<double>();
+    k.main_thoracic = c["main_thoracic"];
+    k.thoracolumbar_lumbar = c["thoracolumbar_lumbar"];
+    m.curves.push_back(k);
+  }
+  return m;
+}
+
+nlohmann::json values_json(const Metrics& m) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, v] : m.values) j[name] = v;
+  return j;
+}
+
+nlohmann::json curves_json(const Metrics& m) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const MetricCurve& c : m.curves) {
+    nlohmann::json e = {{"upper_end", c.upper_end}, {"lower_end", c.lower_end}, {"apex", c.apex}, {"cobb_deg", c.cobb_deg},
+                        {"convex_side", c.convex_side}, {"main_thoracic", c.main_thoracic},
+                        {"thoracolumbar_lumbar", c.thoracolumbar_lumbar}};
+    if (c.cobb_lower_endplate_deg) e["cobb_lower_endplate_deg"] = *c.cobb_lower_endplate_deg;
+    a.push_back(e);
+  }
+  return a;
 }
 
 }  // namespace torsomorph

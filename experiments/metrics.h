@@ -4,6 +4,7 @@
 /// (x, y) and sagittal (z, y) projections of its landmarks, in mm and degrees.
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,5 +33,30 @@ nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks);
 /// The same plus the rib metrics that need the bone surfaces where the model put them
 /// (`bones`: name -> surface [mm]): RH_i_mm, RSD_7_12_mm, AVBR.
 nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks, const std::map<std::string, const TriangleMesh*>& bones);
+
+/// A curve found on the model's frontal endplate tilts (metrics.md).
+struct MetricCurve {
+  std::string upper_end, lower_end, apex;
+  std::string convex_side;                        ///< "left", "right" or "none"
+  double cobb_deg = 0.0;                          ///< upper endplates of the end vertebrae
+  std::optional<double> cobb_lower_endplate_deg;  ///< lower endplate of the lower end vertebra
+  bool main_thoracic = false;                     ///< the curve of MT_Cobb_deg
+  bool thoracolumbar_lumbar = false;              ///< the curve of TLL_Cobb_deg
+};
+
+/// The clinical metrics of a model, typed: values keyed by their metrics.md names (only
+/// names for which is_metric_name holds; a metric that cannot be computed is absent).
+struct Metrics {
+  std::map<std::string, double> values;
+  std::vector<MetricCurve> curves;
+
+  std::optional<double> value(const std::string& name) const;
+};
+
+/// compute_metrics with the bone surfaces, as typed values.
+Metrics measure(const std::vector<Landmark>& landmarks, const std::map<std::string, const TriangleMesh*>& bones);
+/// The values as a flat JSON object and the curves as an array, as metrics.json writes them.
+nlohmann::json values_json(const Metrics& m);
+nlohmann::json curves_json(const Metrics& m);
 
 }  // namespace torsomorph

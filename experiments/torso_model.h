@@ -29,6 +29,7 @@ class TorsoModel {
   const CompliantJoints& joints() const { return joints_; }
   CompliantJoints& joints() { return joints_; }
   TargetSprings& targets() { return targets_; }
+  const TargetSprings& targets() const { return targets_; }
   const EmbeddedTissue* tissue() const { return tissue_.get(); }
   int bone(const std::string& name) const;  ///< throws std::invalid_argument if absent
   /// Joints, tissue (when on) and target springs.

@@ -10,7 +10,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/errors.h"
+#include "experiments/fit.h"
 #include "meshing/vtk_io.h"
+#include "tests/template_fixture.h"
 
 #include "tests/command.h"
 
@@ -260,6 +263,62 @@ TEST(Fit, ParamsPrintsTheFullDefaultThatFitAcceptsBack) {
                        " --out " + (dir / "out").string());
   EXPECT_EQ(r.code, 0) << r.output;
   fs::remove_all(dir);
+}
+
+// The fit as a library call: one template, several cases, typed results, no files.
+TEST(Fit, IsALibraryCallWithTypedResultsOnOneReusedTemplate) {
+  const TorsoTemplate& tpl = test::coarse_template();
+  const std::vector<TissueMaterial> materials_before = tpl.tissue.materials;
+  FitSettings settings;
+  settings.soft_tissue = false;
+  int phases = 0;
+  settings.on_phase = [&](const std::string&) { ++phases; };
+  for (const char* name : {"rt_ll", "frontal_only"}) {
+    SCOPED_TRACE(name);
+    const FitResult r = fit(read_case(example(name)), tpl, FitParams{}, settings);
+    ASSERT_TRUE(r.converged()) << r.report.status;
+    ASSERT_FALSE(r.comparison.empty());
+    for (const MetricComparison& m : r.comparison) {
+      EXPECT_LT(std::abs(m.error()), 3.0) << m.name;
+      EXPECT_EQ(*r.metrics.value(m.name), m.model);
+    }
+    for (const auto& [key, value] : r.metrics.values) EXPECT_TRUE(is_metric_name(key)) << key;
+    EXPECT_FALSE(r.metrics.curves.empty());
+    EXPECT_FALSE(r.residuals.empty());
+    EXPECT_EQ(r.residuals.size(), static_cast<size_t>(r.model->targets().size()));
+    const Pose l5 = r.bone_pose_mm("L5");
+    EXPECT_TRUE(l5.t.allFinite());
+    // L5 is placed on its target (translation weights pull it there, within millimetres).
+    EXPECT_LT((l5.t - r.targets.vertebrae.at("L5").position).head<2>().norm(), 5.0);
+    EXPECT_EQ(r.moved.bones.size(), tpl.bones.size());
+  }
+  EXPECT_EQ(phases, 2);
+  // The template is not changed by the fits.
+  ASSERT_EQ(tpl.tissue.materials.size(), materials_before.size());
+  for (size_t i = 0; i < materials_before.size(); ++i) EXPECT_EQ(tpl.tissue.materials[i].youngs_modulus, materials_before[i].youngs_modulus);
+}
+
+// Materials are matched by name: the parameters set soft_tissue and costal_cartilage,
+// whatever their order; a template with another material is refused.
+TEST(Fit, SetsTemplateMaterialsByNameAndRefusesUnknownOnes) {
+  TorsoTemplate tpl = test::coarse_template();
+  std::swap(tpl.tissue.materials[0], tpl.tissue.materials[1]);
+  for (int e = 0; e < tpl.tissue.mesh.num_tets(); ++e) tpl.tissue.mesh.region(e) = 1 - tpl.tissue.mesh.region(e);
+  FitParams p;
+  p.soft_tissue_youngs_modulus = 12345.0;
+  p.solver.max_iterations = 0;
+  const FitResult r = fit(read_case(example("rt_ll")), tpl, p);
+  const TissueMaterial& soft = r.placed.tissue.materials[1];
+  EXPECT_EQ(soft.name, "soft_tissue");
+  EXPECT_EQ(soft.youngs_modulus, 12345.0);
+  EXPECT_EQ(r.placed.tissue.materials[0].youngs_modulus, p.cartilage_youngs_modulus);
+  tpl.tissue.materials[0].name = "lung";
+  try {
+    fit(read_case(example("rt_ll")), tpl, p);
+    FAIL() << "a template with an unknown material was fitted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.location(), "materials[0].name");
+  }
 }
 
 }  // namespace
