@@ -23,6 +23,9 @@ add_subdirectory(fem)
 add_subdirectory(multibody)
 add_subdirectory(coupling)
 add_subdirectory(meshing)
+add_subdirectory(anatomy)
+# Fixtures for tests and benchmarks (bench and demo use them too).
+add_subdirectory(tests/fixtures)
 add_subdirectory(experiments)
 
 if(TORSOMORPH_BUILD_TESTS)

@@ -1,6 +1,7 @@
 # One test executable per folder, files mirroring the sources: tests/<folder>/<name>_test.cpp.
 torsomorph_test(core_tests
-  SOURCES core/configuration_test.cpp core/finite_difference_test.cpp core/psd_test.cpp core/so3_test.cpp
+  SOURCES core/configuration_test.cpp core/finite_difference_test.cpp core/output_dir_test.cpp core/psd_test.cpp core/so3_test.cpp
+          core/svg_test.cpp
   DEPS torsomorph::core)
 torsomorph_test(multibody_tests
   SOURCES multibody/spring6_test.cpp multibody/compliant_joint_test.cpp multibody/target_spring_test.cpp
@@ -8,24 +9,30 @@ torsomorph_test(multibody_tests
 torsomorph_test(coupling_tests
   SOURCES coupling/assembler_test.cpp coupling/embedded_tissue_test.cpp coupling/newton_solver_test.cpp
           coupling/sparse_cholesky_test.cpp
-  DEPS torsomorph::coupling torsomorph::experiments)
+  DEPS torsomorph::coupling torsomorph::fixtures)
 torsomorph_test(fem_tests
   SOURCES fem/box_grid_test.cpp fem/stable_neo_hookean_test.cpp fem/tet_elasticity_test.cpp fem/tet_geometry_test.cpp
   DEPS torsomorph::fem)
 torsomorph_test(meshing_tests
-  SOURCES meshing/template_generator_test.cpp meshing/tetrahedralize_test.cpp meshing/triangle_mesh_test.cpp
-          meshing/vtk_io_test.cpp
+  SOURCES meshing/tetrahedralize_test.cpp meshing/triangle_mesh_test.cpp meshing/vtk_io_test.cpp
   DEPS torsomorph::meshing)
+torsomorph_test(anatomy_tests
+  SOURCES anatomy/template_generator_test.cpp anatomy/template_io_test.cpp
+  DEPS torsomorph::anatomy)
+torsomorph_test(fixtures_tests
+  SOURCES fixtures/soft_block_test.cpp fixtures/spine_chain_test.cpp
+  DEPS torsomorph::fixtures torsomorph::output)
 torsomorph_test(experiments_tests
-  SOURCES experiments/case_file_test.cpp experiments/cli_test.cpp experiments/curves_test.cpp experiments/fit_test.cpp experiments/input_errors_test.cpp experiments/output_dir_test.cpp
-          experiments/soft_block_test.cpp
-          experiments/spine_chain_test.cpp experiments/svg_test.cpp experiments/template_io_test.cpp
-          experiments/metrics_test.cpp experiments/targets_test.cpp experiments/template_scaling_test.cpp
-          experiments/torso_model_test.cpp
+  SOURCES experiments/case/case_file_test.cpp experiments/case/targets_test.cpp
+          experiments/cli/cli_test.cpp experiments/cli/input_errors_test.cpp
+          experiments/fit/fit_test.cpp experiments/fit/template_scaling_test.cpp experiments/fit/torso_model_test.cpp
+          experiments/metrics/curves_test.cpp experiments/metrics/metrics_test.cpp
   DEPS torsomorph::experiments)
 target_compile_definitions(experiments_tests PRIVATE TORSOMORPH_EXE="$<TARGET_FILE:torsomorph>")
 add_dependencies(experiments_tests torsomorph)
-target_include_directories(core_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/..")
+foreach(t core_tests anatomy_tests fixtures_tests)
+  target_include_directories(${t} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/..")
+endforeach()
 target_compile_definitions(experiments_tests PRIVATE TORSOMORPH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
                                                    TORSOMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -1,7 +1,7 @@
 #pragma once
 // The built-in template at coarse resolution, generated once per test process.
 
-#include "meshing/template_generator.h"
+#include "anatomy/template_generator.h"
 
 namespace torsomorph::test {
 

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "experiments/random_system.h"
+#include "tests/fixtures/random_system.h"
 
 namespace torsomorph {
 namespace {

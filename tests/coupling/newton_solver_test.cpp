@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "core/so3.h"
-#include "experiments/random_system.h"
-#include "experiments/spine_chain.h"
+#include "tests/fixtures/random_system.h"
+#include "tests/fixtures/spine_chain.h"
 
 namespace torsomorph {
 namespace {

@@ -17,11 +17,11 @@ find_package(nlohmann_json 3.11 REQUIRED)
 set(root "${CMAKE_CURRENT_SOURCE_DIR}/../..")
 set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all)
 add_library(fuzz_parsers STATIC
-  "${root}/core/errors.cpp" "${root}/core/so3.cpp"
-  "${root}/meshing/torso_template.cpp" "${root}/meshing/triangle_mesh.cpp" "${root}/meshing/vtk_data.cpp"
-  "${root}/experiments/case_file.cpp" "${root}/experiments/curves.cpp" "${root}/experiments/input_file.cpp"
-  "${root}/experiments/json_reader.cpp" "${root}/experiments/metric_names.cpp" "${root}/experiments/targets.cpp"
-  "${root}/experiments/template_reader.cpp")
+  "${root}/core/errors.cpp" "${root}/core/input_file.cpp" "${root}/core/json_reader.cpp" "${root}/core/so3.cpp"
+  "${root}/meshing/triangle_mesh.cpp" "${root}/meshing/vtk_data.cpp"
+  "${root}/anatomy/template_reader.cpp" "${root}/anatomy/torso_template.cpp"
+  "${root}/experiments/case/case_file.cpp" "${root}/experiments/case/targets.cpp"
+  "${root}/experiments/metrics/curves.cpp" "${root}/experiments/metrics/metric_names.cpp")
 target_include_directories(fuzz_parsers PUBLIC "${root}")
 target_link_libraries(fuzz_parsers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(fuzz_parsers PUBLIC -g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link ${sanitizers})

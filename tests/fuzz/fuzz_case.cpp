@@ -20,8 +20,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/errors.h"
-#include "experiments/case_file.h"
-#include "experiments/targets.h"
+#include "experiments/case/case_file.h"
+#include "experiments/case/targets.h"
 
 namespace {
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "core/errors.h"
-#include "experiments/template_io.h"
+#include "anatomy/template_io.h"
 
 namespace {
 

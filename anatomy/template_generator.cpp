@@ -1,0 +1,838 @@
+#include "anatomy/template_generator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+
+#include "core/so3.h"
+#include "meshing/alpha_wrap.h"
+#include "meshing/primitives.h"
+#include "anatomy/rib_shape.h"
+#include "meshing/surface_checks.h"
+#include "meshing/sweep.h"
+#include "meshing/tetrahedralize.h"
+
+namespace torsomorph {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+/// Adult female stature the adult dimensions below refer to [mm].
+constexpr double kAdultStature = 1630.0;
+
+using Eigen::Vector3d;
+
+double lerp(double a, double b, double t) { return a + (b - a) * t; }
+
+// ---------------------------------------------------------------------------------------
+// Vertebra dimensions, adult [mm]. Body heights: Panjabi et al. 1991 (thoracic, posterior
+// height rising 14.3 -> 22.7 mm from T1 to T12) and 1992 (lumbar). Lumbar endplate widths,
+// canal sizes and pedicle widths: Panjabi et al. 1992. Thoracic widths and depths are linear
+// ramps between typical T1 and T12 values; lumbar depth from the regression of the public
+// lumbar generator LMG (depth = 1.2326 h + 2.838).
+struct VertebraSize {
+  double height, width, depth, canal_width, canal_depth, pedicle_width;
+  double spinous_length, spinous_angle_deg;  // angle below the horizontal, posteriorly
+  double transverse_reach;                   // tip distance from the midline
+};
+
+VertebraSize vertebra_size(int i) {
+  VertebraSize v{};
+  if (i < 12) {
+    const double t = i / 11.0;
+    v.height = lerp(14.3, 22.7, t);
+    v.width = lerp(26.0, 40.0, t);
+    v.depth = lerp(16.0, 29.0, t);
+    v.canal_width = i < 10 ? lerp(18.0, 16.5, i / 9.0) : (i == 10 ? 19.4 : 22.2);
+    v.canal_depth = i < 10 ? 15.0 : (i == 10 ? 16.0 : 18.1);
+    v.pedicle_width = lerp(7.0, 8.0, t);
+    v.spinous_length = lerp(30.0, 26.0, t);
+    // Thoracic spinous processes point steeply down in mid thorax, flatter at T1 and T12.
+    v.spinous_angle_deg = 25.0 + 30.0 * std::sin(kPi * t);
+    v.transverse_reach = lerp(37.0, 27.0, t);
+  } else {
+    const int l = i - 12;
+    const double h[5] = {23.8, 24.3, 23.8, 24.1, 22.9};
+    const double w[5] = {41.2, 42.6, 44.1, 46.6, 47.3};
+    const double cw[5] = {23.7, 23.8, 24.3, 25.4, 27.1};
+    const double cd[5] = {19.0, 18.2, 17.5, 18.6, 19.7};
+    const double pw[5] = {8.6, 8.25, 10.15, 14.05, 18.6};
+    const double tr[5] = {32.0, 36.0, 40.0, 38.0, 36.0};
+    v.height = h[l];
+    v.width = w[l];
+    v.depth = 1.2326 * h[l] + 2.838;
+    v.canal_width = cw[l];
+    v.canal_depth = cd[l];
+    v.pedicle_width = std::min(pw[l], 12.0);
+    v.spinous_length = 28.0;
+    v.spinous_angle_deg = 10.0;
+    v.transverse_reach = tr[l];
+  }
+  return v;
+}
+
+// Disc heights [mm]: thoracic anterior 2.7 (T1-2) -> 5.4 (T10-11) from adult CT, lumbar
+// 8.0 (T12-L1) -> 11.4 (L4-5).
+double disc_height(int i) {  // disc below vertebra i
+  if (i < 11) return lerp(2.7, 5.4, i / 10.0);
+  return lerp(8.0, 11.4, (i - 11) / 4.0);
+}
+
+// A solid segment between two points with an elliptical section (a along `up`, b across).
+TriangleMesh strut(const Vector3d& p, const Vector3d& q, const Vector3d& up, double a, double b, int sides = 8) {
+  return sweep_tube({p, 0.5 * (p + q), q}, {up, up, up}, {a, a, a}, {b, b, b}, sides);
+}
+
+TriangleMesh bone_wrap(const std::vector<TriangleMesh>& parts, double alpha, double offset) {
+  std::vector<const TriangleMesh*> soup;
+  for (const TriangleMesh& p : parts) soup.push_back(&p);
+  return alpha_wrap(soup, alpha, offset);
+}
+
+struct Resolution {
+  double bone_alpha;     // alpha of the vertebra, pelvis and sternum wraps [mm]
+  int rib_samples;       // centreline points per rib
+  int rib_sides;
+  double skin_alpha;     // envelope wrap
+  double max_tet_volume; // [mm^3]
+  int core_sides;        // sides of the tissue cores of the bones
+  int core_rib_samples;  // centreline points of a rib's core
+};
+
+Resolution resolution_of(const TemplateParameters& p) {
+  Resolution r;
+  if (p.resolution == "coarse") r = {9.0, 14, 5, 60.0, 12000.0, 4, 6};
+  else if (p.resolution == "default") r = {7.0, 20, 6, 45.0, 4000.0, 8, 9};
+  else if (p.resolution == "fine") r = {4.0, 30, 8, 35.0, 1000.0, 6, 14};
+  else throw std::invalid_argument("template resolution must be coarse, default or fine, got '" + p.resolution + "'");
+  if (p.max_tet_volume_mm3 > 0.0) r.max_tet_volume = p.max_tet_volume_mm3;
+  return r;
+}
+
+void validate(const TemplateParameters& p) {
+  auto range = [](const char* name, double v, double lo, double hi) {
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      char b[160];
+      std::snprintf(b, sizeof b, "template parameter %s = %g is outside [%g, %g]", name, v, lo, hi);
+      throw std::invalid_argument(b);
+    }
+  };
+  range("age_years", p.age_years, 8.0, 25.0);
+  range("stature_mm", p.stature_mm, 1100.0, 1900.0);
+  range("rib_cage_width_mm", p.rib_cage_width_mm, 160.0, 340.0);
+  range("kyphosis_deg", p.kyphosis_deg, 10.0, 70.0);
+  range("lordosis_deg", p.lordosis_deg, 10.0, 75.0);
+  if (p.max_tet_volume_mm3 != 0.0) range("max_tet_volume_mm3", p.max_tet_volume_mm3, kMinTetVolume, kMaxTetVolume);
+  resolution_of(p);
+}
+
+Landmark landmark(std::string name, std::string bone, const Vector3d& p, const Vector3d& n = Vector3d::Zero()) {
+  Landmark l;
+  l.name = std::move(name);
+  l.bone = std::move(bone);
+  l.position = p;
+  l.normal = n;
+  return l;
+}
+
+Vector6d stacked(const Vector3d& t, const Vector3d& r) {
+  Vector6d k;
+  k << t, r;
+  return k;
+}
+
+}  // namespace
+
+namespace {
+
+// Vertebra dimensions scaled to the stature.
+std::vector<VertebraSize> spine_sizes(const TemplateParameters& params) {
+  const double s = params.stature_mm / kAdultStature;
+  std::vector<VertebraSize> size(17);
+  for (int i = 0; i < 17; ++i) {
+    size[static_cast<size_t>(i)] = vertebra_size(i);
+    VertebraSize& v = size[static_cast<size_t>(i)];
+    for (double* x : {&v.height, &v.width, &v.depth, &v.canal_width, &v.canal_depth, &v.pedicle_width,
+                      &v.spinous_length, &v.transverse_reach}) {
+      *x *= s;
+    }
+  }
+  return size;
+}
+
+// Vertebra frames: tilt of each superior axis about x (positive = tipped posteriorly):
+// kyphosis spread evenly from T1 (-k/2) to T12 (+k/2), lordosis from T12 to L5 (k/2 - l);
+// centres one body half-height + disc + half-height apart; L5 centre at the origin.
+std::vector<Pose> spine_frames(const TemplateParameters& params, const std::vector<VertebraSize>& size) {
+  const double s = params.stature_mm / kAdultStature;
+  const double k = params.kyphosis_deg * kDeg, l = params.lordosis_deg * kDeg;
+  std::vector<double> tilt(17);
+  for (int i = 0; i < 17; ++i) tilt[static_cast<size_t>(i)] = i <= 11 ? -0.5 * k + k * i / 11.0 : 0.5 * k - l * (i - 11) / 5.0;
+  std::vector<Pose> frame(17);
+  Vector3d p = Vector3d::Zero();
+  for (int i = 0; i < 17; ++i) {
+    frame[static_cast<size_t>(i)].R = exp_so3(Vector3d(-tilt[static_cast<size_t>(i)], 0.0, 0.0));
+    frame[static_cast<size_t>(i)].t = p;
+    if (i < 16) {
+      const double mid = 0.5 * (tilt[static_cast<size_t>(i)] + tilt[static_cast<size_t>(i + 1)]);
+      const Vector3d down = exp_so3(Vector3d(-mid, 0.0, 0.0)) * Vector3d(0.0, -1.0, 0.0);
+      const double seg = 0.5 * size[static_cast<size_t>(i)].height + disc_height(i) * s + 0.5 * size[static_cast<size_t>(i + 1)].height;
+      p += seg * down;
+    }
+  }
+  const Vector3d shift = -frame[16].t;
+  for (Pose& X : frame) X.t += shift;
+  return frame;
+}
+
+}  // namespace
+
+std::vector<Pose> template_spine_frames(const TemplateParameters& params) {
+  validate(params);
+  return spine_frames(params, spine_sizes(params));
+}
+
+namespace {
+
+// Pump-handle angle of rib k: the head-to-distal-end chord measured from the downward
+// vertical in the sagittal plane, 55 deg at rib 1 rising to 67 deg at rib 10 (generic adult
+// model; anatomy-reference), 69 deg for the floating ribs.
+double pump_handle_deg(int k) { return k <= 10 ? lerp(55.0, 67.0, (k - 1) / 9.0) : 69.0; }
+// Lateral swing: the chord's azimuth from anterior towards lateral.
+double lateral_swing_deg(int k) { return k <= 7 ? 12.0 : lerp(12.0, 30.0, (k - 7) / 5.0); }
+
+struct Rib {
+  std::vector<Vector3d> centre;
+  std::vector<Vector3d> up;
+  std::vector<double> a, b;
+  Vector3d head, neck, end, end_tangent, plane_x, plane_y, plane_z;
+};
+
+// Rib k on `side` (+1 left, -1 right), in-plane shape scaled by `shape_scale`.
+Rib make_rib(int k, double side, const Vector3d& head, const Eigen::Matrix3d& R_spine, double s, double shape_scale,
+             int samples, double extra_pump_handle_deg = 0.0) {
+  RibShapeParameters p = RibShapeParameters::female_mean(k);
+  p.span *= s * shape_scale;
+  const std::vector<Eigen::Vector2d> c2 = rib_centreline(p, samples);
+  const double ph = (pump_handle_deg(k) + extra_pump_handle_deg) * kDeg, ls = lateral_swing_deg(k) * kDeg;
+  // Rib plane axes in the frame of its vertebra: X along the chord (down at the pump-handle
+  // angle, swung laterally), Y in plane towards the outside, Z = X x Y.
+  const Vector3d X = R_spine * Vector3d(side * std::sin(ph) * std::sin(ls), -std::cos(ph), std::sin(ph) * std::cos(ls));
+  const Vector3d Y = R_spine * Vector3d(side * std::cos(ls), 0.0, -std::sin(ls));
+  Rib r;
+  r.plane_x = X;
+  r.plane_y = Y;
+  r.plane_z = X.cross(Y);
+  const double len = p.span;
+  double arc = 0.0;
+  for (size_t i = 0; i < c2.size(); ++i) {
+    if (i > 0) arc += (c2[i] - c2[i - 1]).norm();
+    r.centre.push_back(head + c2[i].x() * X + c2[i].y() * Y);
+    r.up.push_back(r.plane_z);
+    // Round head and neck (8 mm), flat shaft (11 x 6 mm), tapering floating ends.
+    const double t = std::min(1.0, arc / (0.15 * len * 1.2));
+    double a = lerp(4.0, 5.5, t) * s, b = lerp(4.0, 2.8, t) * s;
+    if (k >= 11) {
+      const double e = static_cast<double>(i) / (c2.size() - 1);
+      a *= lerp(1.0, 0.55, e * e);
+    }
+    r.a.push_back(a);
+    r.b.push_back(b);
+  }
+  r.head = r.centre.front();
+  // Mid-neck: 40 % of the way from the head to the tubercle, taken 20 mm (adult) along the rib.
+  double d = 0.0;
+  r.neck = r.centre[1];
+  for (size_t i = 1; i < r.centre.size(); ++i) {
+    d += (r.centre[i] - r.centre[i - 1]).norm();
+    if (d >= 8.0 * s) {
+      r.neck = r.centre[i];
+      break;
+    }
+  }
+  r.end = r.centre.back();
+  r.end_tangent = (r.centre.back() - r.centre[r.centre.size() - 2]).normalized();
+  return r;
+}
+
+// Costal cartilage as a tube between two points, leaving `gap` free at each end, bulging
+// along the start tangent.
+struct Cartilage {
+  std::vector<Vector3d> centre;
+  std::vector<Vector3d> up;
+  std::vector<double> a, b;
+  double length = 0.0;
+};
+
+Cartilage make_cartilage(const Vector3d& from, const Vector3d& tangent, const Vector3d& to, const Vector3d& up,
+                         double a, double b, double gap, int samples, double far_gap) {
+  Cartilage c;
+  const Vector3d p0 = from + gap * tangent;
+  const Vector3d ctrl = p0 + 0.3 * (to - p0).norm() * tangent;
+  const Vector3d p2 = to;
+  std::vector<Vector3d> pts;
+  for (int i = 0; i <= samples; ++i) {
+    const double t = double(i) / samples;
+    pts.push_back((1 - t) * (1 - t) * p0 + 2 * (1 - t) * t * ctrl + t * t * p2);
+  }
+  // Stop `gap` before the far end.
+  const Vector3d back = (pts[static_cast<size_t>(samples)] - pts[static_cast<size_t>(samples - 1)]).normalized();
+  pts.back() -= far_gap * back;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (i > 0) c.length += (pts[i] - pts[i - 1]).norm();
+    c.centre.push_back(pts[i]);
+    c.up.push_back(up);
+    c.a.push_back(a);
+    c.b.push_back(b);
+  }
+  return c;
+}
+
+// Stiffness of an elastic bar (E, nu) of elliptical section (semi-axes a, b) and length L
+// along the joint axes (x along the bar): axial, two shears, torsion, two bendings.
+Vector6d bar_stiffness(double E, double nu, double a, double b, double L) {
+  const double A = kPi * a * b;
+  const double Ia = kPi * a * a * a * b / 4.0, Ib = kPi * a * b * b * b / 4.0;
+  const double G = E / (2.0 * (1.0 + nu));
+  const double J = kPi * a * a * a * b * b * b / (a * a + b * b);
+  Vector6d k;
+  k << E * A / L, 12.0 * E * Ib / (L * L * L), 12.0 * E * Ia / (L * L * L), G * J / L, E * Ib / L, E * Ia / L;
+  return k;
+}
+
+// The surface mirrored through the sagittal plane x = 0 (orientation kept outward).
+TriangleMesh mirrored_x(const TriangleMesh& m) {
+  TriangleMesh out = m;
+  out.vertices.row(0) = -m.vertices.row(0);
+  out.triangles.row(1).swap(out.triangles.row(2));
+  return out;
+}
+
+Pose frame_along(const Vector3d& origin, const Vector3d& axis, const Vector3d& up) {
+  Pose X;
+  const Vector3d x = axis.normalized();
+  const Vector3d z = x.cross(up).normalized();
+  X.R.col(0) = x;
+  X.R.col(1) = z.cross(x);
+  X.R.col(2) = z;
+  X.t = origin;
+  return X;
+}
+
+void build_rib_cage(TorsoTemplate& tpl, const TemplateParameters& params, const Resolution& res,
+                    const std::vector<Pose>& frame, const std::vector<VertebraSize>& size,
+                    const std::function<void(const std::string&)>& say) {
+  say("ribs");
+  const double s = params.stature_mm / kAdultStature;
+  const auto& names = template_vertebra_names();
+  auto head_of = [&](int k, double side) {
+    const int vi = k - 1;
+    const VertebraSize& v = size[static_cast<size_t>(vi)];
+    const Pose& X = frame[static_cast<size_t>(vi)];
+    // Ribs 2..9 articulate across the disc above their vertebra, 1, 10, 11, 12 with their
+    // own body; heads 10 to 14 mm posterior of the body centre, 22 to 26 mm lateral (adult).
+    const double y = (k >= 2 && k <= 9) ? 0.5 * v.height + 0.5 * disc_height(vi - 1) * s : 0.25 * v.height;
+    const double x = std::max(24.0 * s, 0.5 * v.width + 7.0 * s);
+    return X.apply(Vector3d(side * x, y, -12.0 * s));
+  };
+  // Scale the rib shapes so that the outer width at rib 6 is the requested rib-cage width.
+  double shape_scale = 1.0;
+  for (int iter = 0; iter < 3; ++iter) {
+    const Rib r6 = make_rib(6, 1.0, head_of(6, 1.0), Eigen::Matrix3d::Identity(), s, shape_scale, res.rib_samples);
+    double extent = 0.0;
+    for (size_t i = 0; i < r6.centre.size(); ++i) extent = std::max(extent, r6.centre[i].x() + r6.b[i]);
+    const double head_x = r6.head.x();
+    shape_scale *= (0.5 * params.rib_cage_width_mm - head_x) / (extent - head_x);
+  }
+  // Neighbouring ribs must not touch: where the published mean angles make them cross, the
+  // lower rib (and the ones below it) tip down by 2 deg more, until they are apart. Rib
+  // angles are measured in the body's axes, not in the tilted vertebra frames.
+  std::vector<double> extra(13, 0.0);
+  auto rib_surface = [&](int k, double side) {
+    const Rib r = make_rib(k, side, head_of(k, side), Eigen::Matrix3d::Identity(), s, shape_scale,
+                           res.rib_samples, extra[static_cast<size_t>(k)]);
+    return sweep_tube(r.centre, r.up, r.a, r.b, res.rib_sides);
+  };
+  for (int k = 2; k <= 12; ++k) {
+    for (int attempt = 0; attempt < 8 && surfaces_intersect(rib_surface(k - 1, 1.0), rib_surface(k, 1.0)); ++attempt) {
+      for (int j = k; j <= 12; ++j) extra[static_cast<size_t>(j)] -= 2.0;
+    }
+  }
+  std::vector<Rib> ribs[2];
+  for (int side_index = 0; side_index < 2; ++side_index) {
+    const double side = side_index == 0 ? 1.0 : -1.0;
+    const std::string tag = side_index == 0 ? "L" : "R";
+    for (int k = 1; k <= 12; ++k) {
+      const Rib r = make_rib(k, side, head_of(k, side), Eigen::Matrix3d::Identity(), s, shape_scale,
+                             res.rib_samples, extra[static_cast<size_t>(k)]);
+      ribs[side_index].push_back(r);
+      TemplateBone bone;
+      bone.name = "rib_" + tag + std::to_string(k);
+      bone.kind = "rib";
+      bone.frame.t = r.head;
+      bone.frame.R.col(0) = r.plane_x;
+      bone.frame.R.col(1) = r.plane_y;
+      bone.frame.R.col(2) = r.plane_z;
+      // The right side is the mirror image of the left, vertex for vertex.
+      bone.surface = side_index == 0 ? sweep_tube(r.centre, r.up, r.a, r.b, res.rib_sides)
+                                     : mirrored_x(tpl.bones[static_cast<size_t>(tpl.bone_index("rib_L" + std::to_string(k)))].surface);
+      // Ribs are too thin to be holes of a tissue mesh of this resolution: points on their
+      // centreline anchor them instead.
+      {
+        const size_t step = std::max<size_t>(1, r.centre.size() / static_cast<size_t>(res.core_rib_samples));
+        for (size_t i = 0; i < r.centre.size(); i += step) bone.anchors.push_back(r.centre[i]);
+        if ((bone.anchors.back() - r.centre.back()).norm() > 1e-9) bone.anchors.push_back(r.centre.back());
+      }
+      tpl.landmarks.push_back(landmark(bone.name + ".head", bone.name, r.head));
+      tpl.landmarks.push_back(landmark(bone.name + ".neck", bone.name, r.neck));
+      tpl.bones.push_back(std::move(bone));
+      // One 6D joint per rib to its vertebra for the costovertebral and costotransverse
+      // joints together: translation 2e4 N/m (costovertebral, Lebschy et al. 2024: 28 N for
+      // 1.1 to 1.6 mm); rotation 0.9 N m/rad for the costovertebral joint alone (Lebschy et
+      // al. 2024: 0.1 N m for 13.2 deg), five times that where the costotransverse joint
+      // adds its ligaments (ribs 1 to 10; an estimate).
+      TemplateJoint j;
+      j.name = names[static_cast<size_t>(k - 1)] + "-rib_" + tag + std::to_string(k);
+      j.kind = "costovertebral";
+      j.bone_a = names[static_cast<size_t>(k - 1)];
+      j.bone_b = "rib_" + tag + std::to_string(k);
+      j.frame.R = frame[static_cast<size_t>(k - 1)].R;
+      j.frame.t = r.head;
+      const double rot = k <= 10 ? 4.5 : 0.9;
+      j.stiffness = stacked(Vector3d::Constant(2e4), Vector3d::Constant(rot));
+      j.source = k <= 10 ? "Lebschy et al. 2024 (costovertebral), x5 in rotation for the costotransverse joint (estimate)"
+                         : "Lebschy et al. 2024 (costovertebral; no costotransverse joint on ribs 11, 12)";
+      tpl.joints.push_back(j);
+    }
+  }
+
+  // ---- Sternum -------------------------------------------------------------------------
+  say("sternum");
+  // Length by age for girls (Li et al. 2022): L = -0.134 age^2 + 6.543 age + 56.805 mm,
+  // manubrium 35 % of it (adult women 46.7 of 133.1 mm); inclined 20 deg from vertical.
+  const double age = params.age_years;
+  // Plus the xiphoid process, about 20 mm (adult).
+  const double L = -0.134 * age * age + 6.543 * age + 56.805 + 20.0 * s;
+  Vector3d mean_end = Vector3d::Zero();
+  for (int k = 2; k <= 5; ++k) mean_end += 0.5 * (ribs[0][static_cast<size_t>(k - 1)].end + ribs[1][static_cast<size_t>(k - 1)].end);
+  mean_end /= 4.0;
+  const double incline = 15.0 * kDeg;
+  const Vector3d axis_down(0.0, -std::cos(incline), std::sin(incline));
+  // The sternal notch lies at the level of the T2-T3 disc.
+  const double notch_y = frame[1].apply(Vector3d(0.0, -0.5 * size[1].height - 0.5 * disc_height(1) * s, 0.0)).y();
+  const Vector3d notch(0.0, notch_y, mean_end.z() + 22.0 * s - 0.3 * L * std::sin(incline));
+  std::vector<Vector3d> sc, su;
+  std::vector<double> sa, sb;
+  const int ns = 10;
+  for (int i = 0; i <= ns; ++i) {
+    const double t = double(i) / ns;
+    sc.push_back(notch + (3.0 * s + (L - 3.0 * s) * t) * axis_down);
+    su.push_back(Vector3d::UnitX());
+    // Half widths: manubrium 25 mm, body 14 to 16 mm, xiphoid 6 mm (adult proportions).
+    double hw = t < 0.35 ? lerp(25.0, 16.0, t / 0.35) : (t < 0.85 ? 15.0 : lerp(15.0, 6.0, (t - 0.85) / 0.15));
+    sa.push_back(hw * s);
+    sb.push_back((t < 0.35 ? 6.0 : 5.0) * s);
+  }
+  {
+    TemplateBone bone;
+    bone.name = "sternum";
+    bone.kind = "sternum";
+    bone.frame = frame_along(notch, axis_down, Vector3d::UnitX());
+    bone.surface = sweep_tube(sc, su, sa, sb, 12);
+    // The sternum is a thin plate: points across its mid-surface anchor it.
+    for (size_t i = 0; i < sc.size(); ++i) {
+      for (double f : {-0.5, 0.0, 0.5}) bone.anchors.push_back(sc[i] + f * sa[i] * Vector3d::UnitX());
+    }
+    tpl.bones.push_back(std::move(bone));
+    tpl.landmarks.push_back(landmark("sternum.notch", "sternum", notch, -axis_down));
+  }
+
+  // ---- Costal cartilage ------------------------------------------------------------------
+  say("costal cartilage");
+  // Ribs 1-7 reach the sternum (rib 1 the manubrium, rib 2 the sternal angle), 8-10 the
+  // cartilage above; 11 and 12 float. Cartilage is a stiffer region of the tissue mesh
+  // (docs/template.md); without tissue it becomes the joints below.
+  const double gap = 2.0 * s;
+  for (int side_index = 0; side_index < 2; ++side_index) {
+    const double side = side_index == 0 ? 1.0 : -1.0;
+    const std::string tag = side_index == 0 ? "L" : "R";
+    std::vector<Cartilage> cart;
+    for (int k = 1; k <= 10; ++k) {
+      const Rib& r = ribs[side_index][static_cast<size_t>(k - 1)];
+      Vector3d target;
+      std::string other;
+      if (k <= 7) {
+        const double t = k == 1 ? 0.08 : (k == 2 ? 0.35 : lerp(0.45, 0.85, (k - 3) / 4.0));
+        const Vector3d mid = notch + (3.0 * s + (L - 3.0 * s) * t) * axis_down;
+        const double hw = t < 0.35 ? lerp(25.0, 16.0, t / 0.35) : 15.0;
+        target = mid + side * (hw * s + 4.0 * s + 2.0 * gap) * Vector3d::UnitX();
+        other = "sternum";
+      } else {
+        const Cartilage& above = cart[static_cast<size_t>(k - 2)];
+        target = above.centre[static_cast<size_t>(above.centre.size() / 2)] - Vector3d(0.0, 10.0 * s + 2.0 * gap, 0.0);
+        other = "rib_" + tag + std::to_string(k - 1);
+      }
+      // Cartilages converging on the lower sternum must not cross: a crossing one ends
+      // earlier (the tissue bridges the rest).
+      Cartilage c;
+      for (int attempt = 0; attempt < 8; ++attempt) {
+        c = make_cartilage(r.end, r.end_tangent, target, r.plane_z, 4.0 * s, 3.0 * s, gap, 8, gap + 3.0 * s * attempt);
+        const TriangleMesh mine = sweep_tube(c.centre, c.up, c.a, c.b, 6);
+        bool clear = !self_intersects(mine);
+        for (const Cartilage& o : cart) clear = clear && !surfaces_intersect(mine, sweep_tube(o.centre, o.up, o.a, o.b, 6));
+        if (clear) break;
+      }
+      cart.push_back(c);
+      TissueRegion region;
+      region.name = "cartilage_" + tag + std::to_string(k);
+      region.material = 1;
+      region.bone_a = "rib_" + tag + std::to_string(k);
+      region.bone_b = other;
+      region.surface = side_index == 0 ? sweep_tube(c.centre, c.up, c.a, c.b, 6)
+                                       : mirrored_x(tpl.tissue.regions[static_cast<size_t>(k - 1)].surface);
+      tpl.tissue.regions.push_back(std::move(region));
+      TemplateJoint j;
+      j.name = "rib_" + tag + std::to_string(k) + "-" + other;
+      j.kind = "costal_cartilage";
+      j.bone_a = "rib_" + tag + std::to_string(k);
+      j.bone_b = other;
+      j.frame = frame_along(0.5 * (c.centre.front() + c.centre.back()), c.centre.back() - c.centre.front(), r.plane_z);
+      j.stiffness = bar_stiffness(15e6, 0.4, 4.0e-3 * s, 3.0e-3 * s, std::max(c.length, 10.0) * 1e-3);
+      j.replaces_tissue = true;
+      j.source = "elastic bar of costal cartilage (E 15 MPa, nu 0.4; docs/materials.md), used without soft tissue";
+      tpl.joints.push_back(j);
+    }
+  }
+}
+
+void build_tissue(TorsoTemplate& tpl, const TemplateParameters& params, const Resolution& res,
+                  const std::function<void(const std::string&)>& say) {
+  const double s = params.stature_mm / kAdultStature;
+  say("skin envelope");
+  std::vector<const TriangleMesh*> soup;
+  for (const TemplateBone& b : tpl.bones) soup.push_back(&b.surface);
+  for (const TissueRegion& r : tpl.tissue.regions) soup.push_back(&r.surface);
+  // The abdomen fills the front of the lumbar spine between rib cage and pelvis: an
+  // ellipsoid in front of L2 joins the wrap (it is tissue, not a bone).
+  const Landmark* l2 = tpl.landmark("L2.center");
+  const TriangleMesh abdomen =
+      ellipsoid(Pose{Eigen::Matrix3d::Identity(), l2->position + Vector3d(0.0, 0.0, 55.0 * s)},
+                Vector3d(100.0 * s, 85.0 * s, 55.0 * s), 2);
+  soup.push_back(&abdomen);
+  // The envelope: everything wrapped at 15 mm (adult) of subcutaneous tissue and muscle.
+  tpl.tissue.skin = alpha_wrap(soup, res.skin_alpha * s, 15.0 * s);
+
+  say("tissue mesh (TetGen)");
+  VolumeMeshInput in;
+  in.outer = {"skin", tpl.tissue.skin};
+  std::vector<int> hole_bone;
+  for (size_t b = 0; b < tpl.bones.size(); ++b) {
+    for (size_t c = 0; c < tpl.bones[b].cores.size(); ++c) {
+      in.holes.push_back({tpl.bones[b].name + " core " + std::to_string(c), tpl.bones[b].cores[c]});
+      hole_bone.push_back(static_cast<int>(b));
+    }
+    for (const Vector3d& a : tpl.bones[b].anchors) {
+      in.points.push_back(a);
+      in.point_tags.push_back(static_cast<int>(b));
+    }
+  }
+  // Cartilage centrelines are inserted too (tag -2 - region), so that the mesh resolves the
+  // cartilage bars; their elements are found by the region surfaces below.
+  for (size_t r = 0; r < tpl.tissue.regions.size(); ++r) {
+    const TriangleMesh& m = tpl.tissue.regions[r].surface;
+    // The tube's ring centres: sweep_tube stores rings of equal size, then two cap centres.
+    const int sides = 6;
+    const int rings = (m.num_vertices() - 2) / sides;
+    for (int k = 0; k < rings; ++k) {
+      Vector3d c = Vector3d::Zero();
+      for (int j = 0; j < sides; ++j) c += m.vertices.col(k * sides + j);
+      in.points.push_back(c / sides);
+      in.point_tags.push_back(-2 - static_cast<int>(r));
+    }
+  }
+  TetgenOptions opt;
+  opt.max_volume = res.max_tet_volume;
+  opt.max_radius_edge_ratio = 2.0;
+  opt.min_dihedral_deg = 10.0;
+  const VolumeMesh vm = tetrahedralize(in, opt);
+  TemplateTissue& tissue = tpl.tissue;
+  tissue.mesh = vm.mesh;
+  tissue.materials = {{"soft_tissue", 20e3, 0.45}, {"costal_cartilage", 15e6, 0.40}};
+  const int nn = tissue.mesh.num_nodes();
+  tissue.node_bone.assign(static_cast<size_t>(nn), -1);
+  for (int n = 0; n < nn; ++n) {
+    const int h = vm.node_hole(n), t = vm.node_point_tag(n);
+    if (h >= 0) tissue.node_bone[static_cast<size_t>(n)] = hole_bone[static_cast<size_t>(h)];
+    else if (t >= 0) tissue.node_bone[static_cast<size_t>(n)] = t;
+  }
+  // Nodes that fall inside a bone move with it too.
+  for (size_t b = 0; b < tpl.bones.size(); ++b) {
+    const TriangleMesh& surf = tpl.bones[b].surface;
+    const Eigen::AlignedBox3d box = surf.bounds();
+    for (int n = 0; n < nn; ++n) {
+      if (tissue.node_bone[static_cast<size_t>(n)] >= 0 || !box.contains(tissue.mesh.nodes.col(n))) continue;
+      if (winding_number(surf, tissue.mesh.nodes.col(n)) > 0.5) tissue.node_bone[static_cast<size_t>(n)] = static_cast<int>(b);
+    }
+  }
+  // Cartilage elements: centroid inside a cartilage bar, or two corners on its centreline.
+  tissue.mesh.region = Eigen::VectorXi::Zero(tissue.mesh.num_tets());
+  std::vector<int> element_cartilage(static_cast<size_t>(tissue.mesh.num_tets()), -1);
+  std::vector<Eigen::AlignedBox3d> region_box;
+  for (const TissueRegion& r : tpl.tissue.regions) region_box.push_back(r.surface.bounds());
+  for (int e = 0; e < tissue.mesh.num_tets(); ++e) {
+    Vector3d centroid = Vector3d::Zero();
+    std::map<int, int> on_line;
+    for (int a = 0; a < 4; ++a) {
+      const int node = tissue.mesh.tets(a, e);
+      centroid += 0.25 * tissue.mesh.nodes.col(node);
+      if (vm.node_point_tag(node) <= -2) ++on_line[-2 - vm.node_point_tag(node)];
+    }
+    for (const auto& [r, count] : on_line) {
+      if (count >= 2) element_cartilage[static_cast<size_t>(e)] = r;
+    }
+    for (size_t r = 0; r < region_box.size() && element_cartilage[static_cast<size_t>(e)] < 0; ++r) {
+      if (region_box[r].contains(centroid) && winding_number(tpl.tissue.regions[r].surface, centroid) > 0.5) {
+        element_cartilage[static_cast<size_t>(e)] = static_cast<int>(r);
+      }
+    }
+    if (element_cartilage[static_cast<size_t>(e)] >= 0) {
+      tissue.mesh.region(e) = tpl.tissue.regions[static_cast<size_t>(element_cartilage[static_cast<size_t>(e)])].material;
+    }
+  }
+  // Cartilage ends: the region's nodes within the end gap (plus 1 mm) of the bones it joins
+  // move with those bones, so the cartilage is attached to rib and sternum.
+  const double bond = 3.0 * s;
+  std::vector<int> node_region(static_cast<size_t>(tissue.mesh.num_nodes()), 0);
+  for (int e = 0; e < tissue.mesh.num_tets(); ++e) {
+    if (element_cartilage[static_cast<size_t>(e)] < 0) continue;
+    for (int a = 0; a < 4; ++a) node_region[static_cast<size_t>(tissue.mesh.tets(a, e))] = element_cartilage[static_cast<size_t>(e)] + 1;
+  }
+  for (int n = 0; n < tissue.mesh.num_nodes(); ++n) {
+    const int r = node_region[static_cast<size_t>(n)];
+    if (r == 0 || tissue.node_bone[static_cast<size_t>(n)] >= 0) continue;
+    const TissueRegion& region = tpl.tissue.regions[static_cast<size_t>(r - 1)];
+    double best = bond;
+    for (const std::string* name : {&region.bone_a, &region.bone_b}) {
+      const int b = tpl.bone_index(*name);
+      if (b < 0) continue;
+      const double d = distance_to_surface(tpl.bones[static_cast<size_t>(b)].surface, tissue.mesh.nodes.col(n));
+      if (d < best) {
+        best = d;
+        tissue.node_bone[static_cast<size_t>(n)] = b;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+TorsoTemplate generate_template(const TemplateParameters& params, bool with_tissue, const ProgressCallback& progress) {
+  validate(params);
+  const Resolution res = resolution_of(params);
+  auto say = [&](const std::string& s) {
+    if (progress) progress(s);
+  };
+  TorsoTemplate tpl;
+  tpl.parameters = params;
+  tpl.generator = "torsomorph built-in generator 1";
+  const double s = params.stature_mm / kAdultStature;  // length scale of adult dimensions
+  const auto& names = template_vertebra_names();
+
+  // ---- Spine: centres and frames on a healthy sagittal profile --------------------------
+  say("spine");
+  const std::vector<VertebraSize> size = spine_sizes(params);
+  const std::vector<Pose> frame = spine_frames(params, size);
+
+  // ---- Vertebrae ----------------------------------------------------------------------
+  say("vertebrae");
+  for (int i = 0; i < 17; ++i) {
+    const VertebraSize& v = size[static_cast<size_t>(i)];
+    const Pose& X = frame[static_cast<size_t>(i)];
+    auto W = [&](double x, double y, double z) { return X.apply(Vector3d(x, y, z)); };
+    const Vector3d up = X.R.col(1);
+    std::vector<TriangleMesh> parts;
+    // Body: elliptic cylinder with flat endplates.
+    {
+      std::vector<Vector3d> c, u;
+      std::vector<double> a, b;
+      for (int j = 0; j <= 4; ++j) {
+        c.push_back(W(0.0, -0.5 * v.height + v.height * j / 4.0, 0.0));
+        u.push_back(X.R.col(0));
+        const double waist = 1.0 - 0.06 * std::sin(kPi * j / 4.0);  // concave sides
+        a.push_back(0.5 * v.width * waist);
+        b.push_back(0.5 * v.depth * waist);
+      }
+      parts.push_back(sweep_tube(c, u, a, b, 16));
+    }
+    const double zb = -0.5 * v.depth;                    // posterior wall of the body
+    const double xp = 0.5 * v.canal_width + 0.5 * v.pedicle_width;  // pedicle axis
+    const double zl = zb - v.canal_depth;                 // lamina
+    const double ph = 0.3 * v.height;                     // pedicle half height
+    for (double side : {-1.0, 1.0}) {
+      parts.push_back(strut(W(side * xp, 0.1 * v.height, zb + 3.0), W(side * xp, 0.1 * v.height, zl), up, ph,
+                            0.5 * v.pedicle_width));
+      parts.push_back(strut(W(side * xp, 0.05 * v.height, zl), W(0.0, 0.0, zl - 2.0), up, 0.35 * v.height, 2.5 * s));
+      // Transverse process: posterolateral in the thorax, lateral in the lumbar spine.
+      const double tz = i < 12 ? zl - 3.0 * s : zb - 0.5 * v.canal_depth;
+      parts.push_back(strut(W(side * xp, 0.1 * v.height, zb - 0.6 * v.canal_depth),
+                            W(side * v.transverse_reach, 0.15 * v.height, tz), up, 4.0 * s, 3.5 * s));
+    }
+    {
+      const double ang = v.spinous_angle_deg * kDeg;
+      const Vector3d tip(0.0, -v.spinous_length * std::sin(ang), zl - 2.0 - v.spinous_length * std::cos(ang));
+      const double tall = i < 12 ? 4.5 * s : 8.0 * s;
+      parts.push_back(strut(W(0.0, 0.0, zl - 1.0), X.apply(tip), up, tall, 2.5 * s));
+    }
+    TemplateBone bone;
+    bone.name = names[static_cast<size_t>(i)];
+    bone.kind = "vertebra";
+    bone.frame = X;
+    bone.surface = bone_wrap(parts, res.bone_alpha * s, 0.4 * s);
+    // Core: the vertebral body, 1.5 mm inside its surface.
+    {
+      std::vector<Vector3d> c, u;
+      std::vector<double> a, b;
+      for (int j = 0; j <= 1; ++j) {
+        c.push_back(W(0.0, (j == 0 ? -0.5 : 0.5) * v.height + (j == 0 ? 1.5 : -1.5) * s, 0.0));
+        u.push_back(X.R.col(0));
+        a.push_back(0.5 * v.width * 0.94 - 1.5 * s);
+        b.push_back(0.5 * v.depth * 0.94 - 1.5 * s);
+      }
+      bone.cores.push_back(sweep_tube(c, u, a, b, res.core_sides));
+    }
+    tpl.bones.push_back(std::move(bone));
+
+    // Landmarks of metrics.md.
+    const std::string& n = names[static_cast<size_t>(i)];
+    tpl.landmarks.push_back(landmark(n + ".center", n, X.t));
+    Landmark upper = landmark(n + ".upper_endplate", n, W(0.0, 0.5 * v.height, 0.0), up);
+    upper.width = v.width;
+    upper.depth = v.depth;
+    Landmark lower = landmark(n + ".lower_endplate", n, W(0.0, -0.5 * v.height, 0.0), -up);
+    lower.width = v.width;
+    lower.depth = v.depth;
+    tpl.landmarks.push_back(upper);
+    tpl.landmarks.push_back(lower);
+    tpl.landmarks.push_back(landmark(n + ".border_left", n, W(0.5 * v.width, 0.0, 0.0)));
+    tpl.landmarks.push_back(landmark(n + ".border_right", n, W(-0.5 * v.width, 0.0, 0.0)));
+  }
+  // Intervertebral joints at the disc centre, frame half way between the two vertebrae;
+  // Table 2 of the paper, thoracic above L1 (T12-L1 belongs to the lumbar segment).
+  for (int i = 0; i < 16; ++i) {
+    const Pose& A = frame[static_cast<size_t>(i)];
+    const Pose& B = frame[static_cast<size_t>(i + 1)];
+    TemplateJoint j;
+    j.name = names[static_cast<size_t>(i)] + "-" + names[static_cast<size_t>(i + 1)];
+    j.kind = "intervertebral";
+    j.bone_a = names[static_cast<size_t>(i)];
+    j.bone_b = names[static_cast<size_t>(i + 1)];
+    const Vector3d lower_a = A.apply(Vector3d(0.0, -0.5 * size[static_cast<size_t>(i)].height, 0.0));
+    const Vector3d upper_b = B.apply(Vector3d(0.0, 0.5 * size[static_cast<size_t>(i + 1)].height, 0.0));
+    j.frame.t = 0.5 * (lower_a + upper_b);
+    j.frame.R = A.R * exp_so3(0.5 * log_so3(A.R.transpose() * B.R));
+    const bool lumbar = i + 1 >= 12;
+    j.stiffness = lumbar ? stacked(Vector3d(245e3, 1720e3, 245e3), Vector3d(143.0, 498.0, 149.0))
+                         : stacked(Vector3d(262e3, 1720e3, 262e3), Vector3d(154.0, 137.0, 154.0));
+    j.source = lumbar ? "Koutras et al. 2022, Table 2, lumbar segment" : "Koutras et al. 2022, Table 2, thoracic segment";
+    tpl.joints.push_back(j);
+  }
+
+  // ---- Pelvis: sacrum and both ilia ------------------------------------------------------
+  say("pelvis");
+  {
+    const Pose& L5 = frame[16];
+    const VertebraSize& v5 = size[16];
+    // S1 endplate centre below the L5-S1 disc (12 mm adult); sacral slope 41 deg
+    // (Mac-Thiong et al. 2004, adolescents) tilts the S1 endplate.
+    const Vector3d s1 = L5.apply(Vector3d(0.0, -0.5 * v5.height - 12.0 * s, 0.0));
+    const double slope = 41.0 * kDeg;
+    const Eigen::Matrix3d Rs = exp_so3(Vector3d(slope, 0.0, 0.0));  // S1 endplate faces up and forward
+    const Vector3d n_s1 = Rs * Vector3d(0.0, 1.0, 0.0);
+    // The sacrum runs from S1 down and back, perpendicular to its endplate.
+    const Vector3d down = -n_s1;
+    const Vector3d ant = Rs * Vector3d(0.0, 0.0, 1.0);
+    std::vector<TriangleMesh> parts;
+    std::vector<Vector3d> pelvis_anchors;
+    {
+      std::vector<Vector3d> c, u;
+      std::vector<double> a, b;
+      for (int j = 0; j <= 6; ++j) {
+        const double t = j / 6.0;
+        c.push_back(s1 + (2.0 + 85.0 * s * t) * down - 10.0 * s * t * t * ant);
+        u.push_back(Vector3d::UnitX());
+        a.push_back(0.5 * v5.width * lerp(1.05, 0.35, t) + 10.0 * s * (1.0 - t));  // wide alae at the top
+        b.push_back(0.5 * v5.depth * lerp(0.9, 0.4, t));
+      }
+      parts.push_back(sweep_tube(c, u, a, b, 12));
+      // The sacrum is anchored by points across its mid-section (a flat core made slivers).
+      for (size_t j = 0; j < c.size(); ++j) {
+        for (double f : {-0.6, 0.0, 0.6}) pelvis_anchors.push_back(c[j] + f * a[j] * u[j]);
+      }
+    }
+    Vector3d crest[2];
+    for (int side = 0; side < 2; ++side) {
+      const double sx = side == 0 ? 1.0 : -1.0;  // 0: left, 1: right
+      // Ilium: a wide, thin wing from the sacroiliac joint forward and outward to the
+      // anterior superior iliac spine; the iliac crest is its upper edge. Half width of the
+      // crests about 120 mm adult (bi-iliac breadth ~ 250 to 280 mm).
+      std::vector<Vector3d> c, u;
+      std::vector<double> a, b;
+      const Vector3d si = s1 + 25.0 * s * down + Vector3d(sx * 20.0 * s, 0.0, -5.0 * s);
+      const int n = 7;
+      for (int j = 0; j <= n; ++j) {
+        const double t = j / double(n);
+        const double ang = lerp(-0.3, 1.25, t);  // sweeps from posterior-lateral to anterior
+        const Vector3d p = si + Vector3d(sx * 100.0 * std::sin(0.5 * kPi * t) * s,
+                                         (-12.0 + 32.0 * std::sin(0.6 * kPi * t)) * s, (-15.0 + 70.0 * t) * s);
+        c.push_back(p);
+        u.push_back(Vector3d(sx * 0.35 * std::sin(ang), 1.0, 0.0).normalized());
+        a.push_back((26.0 - 6.0 * t * t) * s);
+        b.push_back(4.0 * s);
+      }
+      parts.push_back(sweep_tube(c, u, a, b, 10));
+      // The iliac wings are thin plates: points spread over their mid-surface anchor them.
+      for (size_t j = 0; j < c.size(); ++j) {
+        for (double f : {-0.6, 0.0, 0.6}) pelvis_anchors.push_back(c[j] + f * a[j] * u[j]);
+      }
+      // Crest top: the highest point of the wing's upper edge.
+      double best = -1e300;
+      for (int j = n / 2; j <= n; ++j) {
+        const Vector3d top = c[static_cast<size_t>(j)] + a[static_cast<size_t>(j)] * u[static_cast<size_t>(j)];
+        if (top.y() > best) best = top.y(), crest[side] = top;
+      }
+    }
+    TemplateBone bone;
+    bone.name = "pelvis";
+    bone.kind = "pelvis";
+    bone.frame.t = s1;
+    bone.frame.R = Rs;
+    bone.surface = bone_wrap(parts, res.bone_alpha * s * 1.5, 0.5 * s);
+    bone.anchors = pelvis_anchors;
+    tpl.bones.push_back(std::move(bone));
+    tpl.landmarks.push_back(landmark("pelvis.S1", "pelvis", s1, n_s1));
+    tpl.landmarks.push_back(landmark("pelvis.iliac_crest_left", "pelvis", crest[0]));
+    tpl.landmarks.push_back(landmark("pelvis.iliac_crest_right", "pelvis", crest[1]));
+    // L5-S1: Table 2 lumbar translation; rotations from Schmidt et al. 1998 as used in
+    // musculoskeletal models: flexion 103 / extension 149 (mean 126), axial 481, lateral 132.
+    TemplateJoint j;
+    j.name = "L5-pelvis";
+    j.kind = "lumbosacral";
+    j.bone_a = "L5";
+    j.bone_b = "pelvis";
+    const Vector3d lower_l5 = L5.apply(Vector3d(0.0, -0.5 * v5.height, 0.0));
+    j.frame.t = 0.5 * (lower_l5 + s1);
+    j.frame.R = L5.R * exp_so3(0.5 * log_so3(L5.R.transpose() * Rs));
+    j.stiffness = stacked(Vector3d(245e3, 1720e3, 245e3), Vector3d(126.0, 481.0, 132.0));
+    j.source = "translation: Koutras et al. 2022 Table 2 lumbar; rotation: Schmidt et al. 1998 (L5-S1)";
+    tpl.joints.push_back(j);
+  }
+
+  build_rib_cage(tpl, params, res, frame, size, say);
+  if (with_tissue) build_tissue(tpl, params, res, say);
+  return tpl;
+}
+
+}  // namespace torsomorph

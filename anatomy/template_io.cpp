@@ -1,0 +1,167 @@
+#include "anatomy/template_io.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <sys/stat.h>
+
+#include <nlohmann/json.hpp>
+
+#include "core/errors.h"
+#include "core/so3.h"
+#include "core/input_file.h"
+#include "core/json_reader.h"
+#include "core/output_dir.h"
+#include "anatomy/template_svg.h"
+#include "meshing/vtk_io.h"
+
+namespace torsomorph {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json pose_json(const Pose& X) {
+  // The rotation matrix (rows) round-trips exactly; the rotation vector is for reading.
+  json R = json::array();
+  for (int i = 0; i < 3; ++i) R.push_back(json::array({X.R(i, 0), X.R(i, 1), X.R(i, 2)}));
+  return {{"origin_mm", vec(X.t)}, {"rotation", R},
+          {"rotation_vector_deg", vec(log_so3(X.R) * 180.0 / 3.14159265358979323846)}};
+}
+
+json points_json(const std::vector<Eigen::Vector3d>& p) {
+  json a = json::array();
+  for (const auto& x : p) a.push_back(vec(x));
+  return a;
+}
+
+}  // namespace
+
+void write_template(const TorsoTemplate& tpl, const fs::path& dir) {
+  OutputOptions options;
+  options.command = "template";
+  OutputDir out(dir, options);
+  write_template(tpl, out);
+  out.commit();
+}
+
+void write_template(const TorsoTemplate& tpl, OutputDir& out) {
+  json j;
+  j["format"] = "torsomorph-template/1";
+  j["generator"] = tpl.generator;
+  j["units"] = {{"length", "mm"}, {"translational_stiffness", "N/m"}, {"rotational_stiffness", "N m/rad"},
+                {"youngs_modulus", "Pa"}};
+  const TemplateParameters& p = tpl.parameters;
+  j["parameters"] = {{"age_years", p.age_years},       {"stature_mm", p.stature_mm},
+                     {"rib_cage_width_mm", p.rib_cage_width_mm}, {"kyphosis_deg", p.kyphosis_deg},
+                     {"lordosis_deg", p.lordosis_deg}, {"resolution", p.resolution},
+                     {"max_tet_volume_mm3", p.max_tet_volume_mm3}};
+  std::vector<PvdEntry> pvd;
+  json bones = json::array();
+  fs::create_directories(out.file("bones"));
+  for (size_t b = 0; b < tpl.bones.size(); ++b) {
+    const TemplateBone& bone = tpl.bones[b];
+    json e = {{"name", bone.name}, {"kind", bone.kind}, {"frame", pose_json(bone.frame)},
+              {"surface", "bones/" + bone.name + ".vtp"}};
+    write_surface_vtp(out.file("bones/" + bone.name + ".vtp"), bone.surface);
+    json cores = json::array();
+    for (size_t c = 0; c < bone.cores.size(); ++c) {
+      const std::string file = "bones/" + bone.name + ".core" + std::to_string(c) + ".vtp";
+      write_surface_vtp(out.file(file), bone.cores[c]);
+      cores.push_back(file);
+    }
+    e["cores"] = cores;
+    e["anchors_mm"] = points_json(bone.anchors);
+    bones.push_back(e);
+    pvd.push_back({"bones/" + bone.name + ".vtp", 0.0, static_cast<int>(b), bone.name});
+  }
+  j["bones"] = bones;
+  json joints = json::array();
+  for (const TemplateJoint& t : tpl.joints) {
+    joints.push_back({{"name", t.name},
+                      {"kind", t.kind},
+                      {"bones", {t.bone_a, t.bone_b}},
+                      {"frame", pose_json(t.frame)},
+                      {"stiffness", {{"translation_N_per_m", vec(t.stiffness.head<3>())},
+                                     {"rotation_Nm_per_rad", vec(t.stiffness.tail<3>())}}},
+                      {"replaces_tissue", t.replaces_tissue},
+                      {"source", t.source}});
+  }
+  j["joints"] = joints;
+  json landmarks = json::array();
+  for (const Landmark& l : tpl.landmarks) {
+    json e = {{"name", l.name}, {"bone", l.bone}, {"position_mm", vec(l.position)}};
+    if (l.normal.squaredNorm() > 0.0) e["normal"] = vec(l.normal);
+    if (l.width > 0.0) e["width_mm"] = l.width;
+    if (l.depth > 0.0) e["depth_mm"] = l.depth;
+    landmarks.push_back(e);
+  }
+  j["landmarks"] = landmarks;
+  json materials = json::array();
+  for (const TissueMaterial& m : tpl.tissue.materials) {
+    materials.push_back({{"name", m.name}, {"youngs_modulus_Pa", m.youngs_modulus}, {"poisson_ratio", m.poisson_ratio}});
+  }
+  j["materials"] = materials;
+  json regions = json::array();
+  for (size_t r = 0; r < tpl.tissue.regions.size(); ++r) {
+    const TissueRegion& reg = tpl.tissue.regions[r];
+    const std::string file = "regions/" + reg.name + ".vtp";
+    fs::create_directories(out.file("regions"));
+    write_surface_vtp(out.file(file), reg.surface);
+    regions.push_back({{"name", reg.name}, {"material", reg.material}, {"bones", {reg.bone_a, reg.bone_b}}, {"surface", file}});
+  }
+  j["regions"] = regions;
+  if (tpl.tissue.mesh.num_tets() > 0) {
+    TetGrid g;
+    g.points = tpl.tissue.mesh.nodes;
+    g.tets = tpl.tissue.mesh.tets;
+    Eigen::VectorXd region = tpl.tissue.mesh.region.cast<double>();
+    Eigen::VectorXd bone(tpl.tissue.mesh.num_nodes());
+    for (int n = 0; n < bone.size(); ++n) bone(n) = tpl.tissue.node_bone[static_cast<size_t>(n)];
+    g.cell_data = {DataField::scalar("region", region, true)};
+    g.point_data = {DataField::scalar("bone", bone, true)};
+    write_vtu(out.file("tissue.vtu"), g);
+    write_surface_vtp(out.file("skin.vtp"), tpl.tissue.skin);
+    j["tissue"] = {{"mesh", "tissue.vtu"}, {"skin", "skin.vtp"}, {"node_bone_field", "bone"}, {"region_field", "region"}};
+    pvd.push_back({"tissue.vtu", 0.0, static_cast<int>(tpl.bones.size()), "tissue"});
+  }
+  out.write("template.json", j.dump(1) + "\n");
+  write_pvd(out.file("template.pvd"), pvd);
+  out.write("frontal.svg", template_svg(tpl, true));
+  out.write("sagittal.svg", template_svg(tpl, false));
+}
+
+namespace {
+
+// The files of a template folder on disk.
+class FolderFiles : public TemplateFiles {
+ public:
+  explicit FolderFiles(fs::path dir) : dir_(std::move(dir)) {}
+  std::string name(const std::string& rel) const override { return display_path(dir_ / rel); }
+  std::string problem(const std::string& rel) const override {
+    struct stat st {};
+    if (::stat((dir_ / rel).c_str(), &st) != 0) return "no such file";
+    if (!S_ISREG(st.st_mode)) return "is not a regular file";
+    return "";
+  }
+  TriangleMesh surface(const std::string& rel) const override { return read_surface(dir_ / rel); }
+  TetGrid tissue(const std::string& rel) const override { return read_vtu(dir_ / rel); }
+
+ private:
+  fs::path dir_;
+};
+
+}  // namespace
+
+TorsoTemplate read_template(const fs::path& dir) {
+  const fs::path jfile = dir / "template.json";
+  if (!fs::is_directory(dir)) throw InputError(display_path(dir), "", "is not a template folder");
+  return template_from_json(read_input_file(jfile, std::size_t{256} << 20), display_path(jfile), FolderFiles(dir));
+}
+
+}  // namespace torsomorph

@@ -1,0 +1,289 @@
+// Reading template.json into a TorsoTemplate, with its mesh files from a TemplateFiles.
+
+#include <cmath>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "core/errors.h"
+#include "core/json_reader.h"
+#include "anatomy/template_io.h"
+#include "meshing/triangle_mesh.h"
+
+namespace torsomorph {
+
+using nlohmann::json;
+
+namespace {
+
+// A template is a torso: every coordinate lies within 10 m of its origin, every stiffness is
+// below the near-constraint weights of the fit (1e15).
+constexpr double kMaxCoordinateMm = 1e4;
+constexpr double kMaxStiffness = 1e15;
+
+// Points read from a mesh file: finite and within the bound.
+void check_points(const Eigen::Matrix3Xd& p, const std::string& file, const std::string& path) {
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(p(k, i)) || std::abs(p(k, i)) > kMaxCoordinateMm) {
+        throw InputError(file, path, "point " + std::to_string(i) + " has coordinate " + human_number(p(k, i)) +
+                                         " (finite and within " + human_number(kMaxCoordinateMm) + " mm required)");
+      }
+    }
+  }
+}
+
+// Cells of a mesh file: indices of existing points.
+template <class Cells>
+void check_indices(const Cells& cells, Eigen::Index num_points, const std::string& file, const std::string& path, const char* what) {
+  for (Eigen::Index c = 0; c < cells.cols(); ++c) {
+    for (Eigen::Index k = 0; k < cells.rows(); ++k) {
+      if (cells(k, c) < 0 || cells(k, c) >= num_points) {
+        throw InputError(file, path, std::string(what) + " " + std::to_string(c) + " names point " + std::to_string(cells(k, c)) +
+                                         " of " + std::to_string(num_points));
+      }
+    }
+  }
+}
+
+// The template format's pieces on top of the shared reader: keyed look-ups and poses.
+struct Reader : JsonReader {
+  using JsonReader::JsonReader;
+  const json& at(const json& j, const std::string& key, const std::string& path) const { return required(j, key, path); }
+  double number(const json& j, const std::string& key, const std::string& path) const {
+    return JsonReader::number(at(j, key, path), join(path, key));
+  }
+  std::string text(const json& j, const std::string& key, const std::string& path) const {
+    return JsonReader::text(at(j, key, path), join(path, key));
+  }
+  using JsonReader::number;
+  using JsonReader::text;
+  Pose pose(const json& j, const std::string& path) const {
+    Pose X;
+    only(j, path, {"origin_mm", "rotation", "rotation_vector_deg"});
+    X.t = vector3(at(j, "origin_mm", path), path + ".origin_mm", kMaxCoordinateMm);
+    const json& R = at(j, "rotation", path);
+    if (!R.is_array() || R.size() != 3) fail(path + ".rotation", "must be 3 rows of 3 numbers");
+    for (int i = 0; i < 3; ++i) X.R.row(i) = vector3(R[static_cast<size_t>(i)], index(path + ".rotation", static_cast<size_t>(i)));
+    if ((X.R.transpose() * X.R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || X.R.determinant() < 0.0) {
+      fail(path + ".rotation", "is not a rotation matrix");
+    }
+    return X;
+  }
+};
+
+}  // namespace
+
+TorsoTemplate template_from_json(const std::string& text, const std::string& json_name, const TemplateFiles& files) {
+  const Reader rd(json_name);
+  const json j = rd.parse(text);
+  rd.only(j, "", {"format", "generator", "units", "parameters", "bones", "joints", "landmarks", "materials", "regions", "tissue"});
+  if (rd.text(j, "format", "") != "torsomorph-template/1") rd.fail("format", "must be \"torsomorph-template/1\"");
+  TorsoTemplate t;
+  t.generator = j.contains("generator") ? rd.text(j["generator"], "generator") : "custom";
+  if (j.contains("parameters")) {
+    const json& p = rd.object(j["parameters"], "parameters");
+    rd.only(p, "parameters", {"age_years", "stature_mm", "rib_cage_width_mm", "kyphosis_deg", "lordosis_deg", "resolution", "max_tet_volume_mm3"});
+    auto param = [&](const char* key, double& v) {
+      if (p.contains(key)) v = rd.number(p[key], std::string("parameters.") + key);
+    };
+    param("age_years", t.parameters.age_years);
+    param("stature_mm", t.parameters.stature_mm);
+    param("rib_cage_width_mm", t.parameters.rib_cage_width_mm);
+    param("kyphosis_deg", t.parameters.kyphosis_deg);
+    param("lordosis_deg", t.parameters.lordosis_deg);
+    param("max_tet_volume_mm3", t.parameters.max_tet_volume_mm3);
+    if (p.contains("resolution")) t.parameters.resolution = rd.text(p["resolution"], "parameters.resolution");
+  }
+  auto surface = [&](const std::string& rel, const std::string& path) {
+    const std::string fname = files.name(rel);
+    const std::string problem = files.problem(rel);
+    if (!problem.empty()) throw InputError(fname, path, problem);
+    TriangleMesh m;
+    try {
+      m = files.surface(rel);
+    } catch (const std::invalid_argument& e) {
+      rd.fail(path, e.what());
+    }
+    check_points(m.vertices, fname, path);
+    check_indices(m.triangles, m.vertices.cols(), fname, path, "triangle");
+    const MeshCheck c = check_closed_manifold(m);
+    if (!c.ok()) throw InputError(fname, path, "broken mesh: " + c.problem);
+    if (!(signed_volume(m) > 0.0)) throw InputError(fname, path, "broken mesh: encloses a negative volume");
+    return m;
+  };
+  const json& bones = rd.array(rd.at(j, "bones", ""), "bones");
+  if (bones.empty()) rd.fail("bones", "must not be empty");
+  std::set<std::string> names;
+  for (size_t i = 0; i < bones.size(); ++i) {
+    const std::string path = "bones[" + std::to_string(i) + "]";
+    TemplateBone b;
+    rd.only(bones[i], path, {"name", "kind", "frame", "surface", "cores", "anchors_mm"});
+    b.name = rd.text(bones[i], "name", path);
+    if (b.name.empty()) rd.fail(path + ".name", "must not be empty");
+    if (!names.insert(b.name).second) rd.fail(path + ".name", "bone '" + b.name + "' is listed twice");
+    b.kind = rd.text(bones[i], "kind", path);
+    b.frame = rd.pose(rd.at(bones[i], "frame", path), path + ".frame");
+    b.surface = surface(rd.text(bones[i], "surface", path), path + ".surface");
+    if (bones[i].contains("cores")) {
+      const json& cores = rd.array(bones[i]["cores"], path + ".cores");
+      for (size_t c = 0; c < cores.size(); ++c) {
+        const std::string cp = rd.index(path + ".cores", c);
+        b.cores.push_back(surface(rd.text(cores[c], cp), cp));
+      }
+    }
+    if (bones[i].contains("anchors_mm")) {
+      const json& anchors = rd.array(bones[i]["anchors_mm"], path + ".anchors_mm");
+      for (size_t a = 0; a < anchors.size(); ++a) b.anchors.push_back(rd.vector3(anchors[a], rd.index(path + ".anchors_mm", a), kMaxCoordinateMm));
+    }
+    t.bones.push_back(std::move(b));
+  }
+  const json& joints = rd.array(rd.at(j, "joints", ""), "joints");
+  for (size_t i = 0; i < joints.size(); ++i) {
+    const std::string path = "joints[" + std::to_string(i) + "]";
+    TemplateJoint jt;
+    rd.only(joints[i], path, {"name", "kind", "bones", "frame", "stiffness", "replaces_tissue", "source"});
+    jt.name = rd.text(joints[i], "name", path);
+    jt.kind = rd.text(joints[i], "kind", path);
+    const json& jb = rd.at(joints[i], "bones", path);
+    if (!jb.is_array() || jb.size() != 2 || !jb[0].is_string() || !jb[1].is_string()) rd.fail(path + ".bones", "must name two bones");
+    jt.bone_a = jb[0].get<std::string>();
+    jt.bone_b = jb[1].get<std::string>();
+    for (int k = 0; k < 2; ++k) {
+      const std::string& n = k == 0 ? jt.bone_a : jt.bone_b;
+      if (!names.count(n)) rd.fail(path + ".bones[" + std::to_string(k) + "]", "names unknown bone '" + n + "'");
+    }
+    jt.frame = rd.pose(rd.at(joints[i], "frame", path), path + ".frame");
+    const json& st = rd.at(joints[i], "stiffness", path);
+    rd.only(st, path + ".stiffness", {"translation_N_per_m", "rotation_Nm_per_rad"});
+    jt.stiffness << rd.vector3(rd.at(st, "translation_N_per_m", path + ".stiffness"), path + ".stiffness.translation_N_per_m", kMaxStiffness),
+        rd.vector3(rd.at(st, "rotation_Nm_per_rad", path + ".stiffness"), path + ".stiffness.rotation_Nm_per_rad", kMaxStiffness);
+    if (jt.stiffness.minCoeff() < 0.0) rd.fail(path + ".stiffness", "must not be negative");
+    if (jt.bone_a == jt.bone_b) rd.fail(path + ".bones", "joins bone '" + jt.bone_a + "' to itself");
+    if (joints[i].contains("replaces_tissue")) jt.replaces_tissue = rd.boolean(joints[i]["replaces_tissue"], path + ".replaces_tissue");
+    if (joints[i].contains("source")) jt.source = rd.text(joints[i]["source"], path + ".source");
+    t.joints.push_back(jt);
+  }
+  const json& landmarks = rd.array(rd.at(j, "landmarks", ""), "landmarks");
+  for (size_t i = 0; i < landmarks.size(); ++i) {
+    const std::string path = "landmarks[" + std::to_string(i) + "]";
+    Landmark l;
+    rd.only(landmarks[i], path, {"name", "bone", "position_mm", "normal", "width_mm", "depth_mm"});
+    l.name = rd.text(landmarks[i], "name", path);
+    l.bone = rd.text(landmarks[i], "bone", path);
+    if (!names.count(l.bone)) rd.fail(path + ".bone", "names unknown bone '" + l.bone + "'");
+    l.position = rd.vector3(rd.at(landmarks[i], "position_mm", path), path + ".position_mm", kMaxCoordinateMm);
+    if (landmarks[i].contains("normal")) {
+      l.normal = rd.vector3(landmarks[i]["normal"], path + ".normal");
+      if (std::abs(l.normal.norm() - 1.0) > 1e-3) rd.fail(path + ".normal", "must be a unit vector, has length " + human_number(l.normal.norm()));
+    }
+    if (landmarks[i].contains("width_mm")) l.width = rd.number(landmarks[i]["width_mm"], path + ".width_mm", 0.0, 1000.0);
+    if (landmarks[i].contains("depth_mm")) l.depth = rd.number(landmarks[i]["depth_mm"], path + ".depth_mm", 0.0, 1000.0);
+    if (t.landmark(l.name)) rd.fail(path + ".name", "landmark '" + l.name + "' is listed twice");
+    t.landmarks.push_back(l);
+  }
+  // The landmarks metrics.md needs, for every bone of the template that carries them.
+  for (const TemplateBone& b : t.bones) {
+    std::vector<std::string> need;
+    if (b.kind == "vertebra") need = {".center", ".upper_endplate", ".lower_endplate", ".border_left", ".border_right"};
+    else if (b.kind == "rib") need = {".head", ".neck"};
+    else if (b.kind == "sternum") need = {".notch"};
+    else if (b.kind == "pelvis") need = {".S1", ".iliac_crest_left", ".iliac_crest_right"};
+    for (const std::string& suffix : need) {
+      if (!t.landmark(b.name + suffix)) rd.fail("landmarks", "missing landmark '" + b.name + suffix + "'");
+    }
+  }
+  if (j.contains("materials")) {
+    rd.array(j["materials"], "materials");
+    for (size_t i = 0; i < j["materials"].size(); ++i) {
+      const std::string path = "materials[" + std::to_string(i) + "]";
+      const json& m = j["materials"][i];
+      rd.only(m, path, {"name", "youngs_modulus_Pa", "poisson_ratio"});
+      const double E = rd.JsonReader::number(rd.at(m, "youngs_modulus_Pa", path), path + ".youngs_modulus_Pa", 1e-3, 1e12);
+      const double nu = rd.JsonReader::number(rd.at(m, "poisson_ratio", path), path + ".poisson_ratio", -0.999, 0.4999);
+      t.tissue.materials.push_back({rd.text(m, "name", path), E, nu});
+    }
+  }
+  if (j.contains("regions")) {
+    rd.array(j["regions"], "regions");
+    for (size_t i = 0; i < j["regions"].size(); ++i) {
+      const std::string path = "regions[" + std::to_string(i) + "]";
+      const json& r = j["regions"][i];
+      TissueRegion reg;
+      rd.only(r, path, {"name", "material", "bones", "surface"});
+      reg.name = rd.text(r, "name", path);
+      if (r.contains("material")) reg.material = static_cast<int>(rd.integer(r["material"], path + ".material", 0, 100));
+      if (r.contains("bones")) {
+        const json& rb = rd.array(r["bones"], path + ".bones");
+        if (rb.size() != 2) rd.fail(path + ".bones", "must name two bones");
+        reg.bone_a = rd.text(rb[0], path + ".bones[0]");
+        reg.bone_b = rd.text(rb[1], path + ".bones[1]");
+        for (int k = 0; k < 2; ++k) {
+          const std::string& n = k == 0 ? reg.bone_a : reg.bone_b;
+          if (!names.count(n)) rd.fail(path + ".bones[" + std::to_string(k) + "]", "names unknown bone '" + n + "'");
+        }
+      }
+      reg.surface = surface(rd.text(r, "surface", path), path + ".surface");
+      t.tissue.regions.push_back(std::move(reg));
+    }
+  }
+  if (j.contains("tissue")) {
+    const json& tj = rd.object(j["tissue"], "tissue");
+    rd.only(tj, "tissue", {"mesh", "skin", "node_bone_field", "region_field"});
+    const std::string vtu = rd.text(tj, "mesh", "tissue");
+    const std::string vname = files.name(vtu);
+    const std::string problem = files.problem(vtu);
+    if (!problem.empty()) throw InputError(vname, "tissue.mesh", problem);
+    TetGrid g;
+    try {
+      g = files.tissue(vtu);
+    } catch (const std::invalid_argument& e) {
+      rd.fail("tissue.mesh", e.what());
+    }
+    check_points(g.points, vname, "tissue.mesh");
+    check_indices(g.tets, g.points.cols(), vname, "tissue.mesh", "tetrahedron");
+    for (Eigen::Index e = 0; e < g.tets.cols(); ++e) {
+      const Eigen::Vector3d a = g.points.col(g.tets(0, e));
+      const double v = (g.points.col(g.tets(1, e)) - a).cross(g.points.col(g.tets(2, e)) - a).dot(g.points.col(g.tets(3, e)) - a) / 6.0;
+      if (!(std::abs(v) > 1e-9)) {
+        throw InputError(vname, "tissue.mesh", "tetrahedron " + std::to_string(e) + " has no volume (" + human_number(v) + " mm^3)");
+      }
+    }
+    t.tissue.mesh.nodes = g.points;
+    t.tissue.mesh.tets = g.tets;
+    const DataField* region = g.cell_field(tj.contains("region_field") ? rd.text(tj["region_field"], "tissue.region_field") : "region");
+    const DataField* bone = g.point_field(tj.contains("node_bone_field") ? rd.text(tj["node_bone_field"], "tissue.node_bone_field") : "bone");
+    if (!region) throw InputError(vname, "tissue.region_field", "cell data 'region' is missing");
+    if (!bone) throw InputError(vname, "tissue.node_bone_field", "point data 'bone' is missing");
+    if (region->values.cols() != g.tets.cols() || bone->values.cols() != g.points.cols()) {
+      throw InputError(vname, "tissue", "the region and bone fields do not match the mesh");
+    }
+    for (Eigen::Index e = 0; e < region->values.cols(); ++e) {
+      const double r = region->values(0, e);
+      if (!std::isfinite(r) || r != std::floor(r) || r < 0.0 || r >= static_cast<double>(t.tissue.materials.size())) {
+        throw InputError(vname, "tissue.region_field", "element " + std::to_string(e) + " has region " + human_number(r) + ", not one of the " +
+                                                           std::to_string(t.tissue.materials.size()) + " materials");
+      }
+    }
+    t.tissue.mesh.region = region->values.row(0).transpose().cast<int>();
+    t.tissue.node_bone.resize(static_cast<size_t>(g.points.cols()));
+    for (int n = 0; n < g.points.cols(); ++n) {
+      const double bv = bone->values(0, n);
+      if (!std::isfinite(bv) || bv != std::floor(bv) || bv < -1.0 || bv >= static_cast<double>(t.bones.size())) {
+        throw InputError(vname, "tissue.node_bone_field", "node " + std::to_string(n) + " names bone " + human_number(bv) + " (-1 or 0.." +
+                                                              std::to_string(t.bones.size() - 1) + ")");
+      }
+      const int b = static_cast<int>(bv);
+      t.tissue.node_bone[static_cast<size_t>(n)] = b;
+    }
+    for (int e = 0; e < t.tissue.mesh.num_tets(); ++e) {
+      if (t.tissue.mesh.region(e) < 0 || t.tissue.mesh.region(e) >= static_cast<int>(t.tissue.materials.size())) {
+        throw InputError(vname, "tissue.region_field", "element " + std::to_string(e) + " has a region without material");
+      }
+    }
+    if (tj.contains("skin")) t.tissue.skin = surface(rd.text(tj["skin"], "tissue.skin"), "tissue.skin");
+  }
+  return t;
+}
+
+}  // namespace torsomorph

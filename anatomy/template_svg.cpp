@@ -1,0 +1,70 @@
+#include "anatomy/template_svg.h"
+
+#include <algorithm>
+#include <vector>
+
+#include "core/svg.h"
+
+namespace torsomorph {
+
+namespace {
+std::string colour(const std::string& kind) {
+  if (kind == "vertebra") return "#c9a227";
+  if (kind == "pelvis") return "#8c6d1f";
+  if (kind == "sternum") return "#2b83ba";
+  if (kind == "rib") return "#d7191c";
+  return "#666666";
+}
+}  // namespace
+
+Eigen::Vector2d svg_projection(const Eigen::Vector3d& p, bool frontal) {
+  // Seen from the front the patient's left (+x) is on the image right; seen from the left,
+  // anterior (+z) is on the image left.
+  return frontal ? Eigen::Vector2d(p.x(), p.y()) : Eigen::Vector2d(-p.z(), p.y());
+}
+
+std::string template_svg(const TorsoTemplate& tpl, bool frontal) {
+  SvgCanvas svg;
+  svg.title(frontal ? "template, frontal view (patient's left on the right)" : "template, sagittal view (anterior on the left)");
+  draw_template(svg, tpl, frontal);
+  return svg.str(20.0, 2.0);
+}
+
+void draw_template(SvgCanvas& svg, const TorsoTemplate& tpl, bool frontal) {
+  auto project = [&](const Eigen::Vector3d& p) { return svg_projection(p, frontal); };
+  // Painter's order: far bones first (frontal: most posterior first; sagittal: right side first).
+  std::vector<std::pair<double, int>> order;
+  for (size_t b = 0; b < tpl.bones.size(); ++b) {
+    const Eigen::Vector3d c = tpl.bones[b].surface.bounds().center();
+    order.emplace_back(frontal ? c.z() : c.x(), static_cast<int>(b));
+  }
+  std::sort(order.begin(), order.end());
+  if (tpl.tissue.skin.num_triangles() > 0) {
+    const TriangleMesh& m = tpl.tissue.skin;
+    for (int t = 0; t < m.num_triangles(); ++t) {
+      svg.polygon({project(m.corner(t, 0)), project(m.corner(t, 1)), project(m.corner(t, 2))}, "#e8a0a0", 0.04);
+    }
+  }
+  for (const auto& [depth, b] : order) {
+    const TemplateBone& bone = tpl.bones[static_cast<size_t>(b)];
+    const TriangleMesh& m = bone.surface;
+    const std::string c = colour(bone.kind);
+    for (int t = 0; t < m.num_triangles(); ++t) {
+      svg.polygon({project(m.corner(t, 0)), project(m.corner(t, 1)), project(m.corner(t, 2))}, c, 0.12);
+    }
+  }
+  for (const TissueRegion& r : tpl.tissue.regions) {
+    const TriangleMesh& m = r.surface;
+    for (int t = 0; t < m.num_triangles(); ++t) {
+      svg.polygon({project(m.corner(t, 0)), project(m.corner(t, 1)), project(m.corner(t, 2))}, "#7b3294", 0.10);
+    }
+  }
+  for (const Landmark& l : tpl.landmarks) {
+    if (l.name.find(".center") != std::string::npos || l.name.find(".head") != std::string::npos ||
+        l.name.find("pelvis.") == 0 || l.name.find("sternum.") == 0) {
+      svg.circle(project(l.position), 1.5, "#000000");
+    }
+  }
+}
+
+}  // namespace torsomorph

@@ -1,0 +1,107 @@
+#pragma once
+/// @file
+/// The template torso as data: bones with surfaces and frames, joints with frames and
+/// stiffness, landmarks, soft-tissue mesh and materials. Geometry in model space,
+/// millimetres, x = patient's left, y = superior, z = anterior; stiffness in SI.
+
+#include <string>
+#include <vector>
+
+#include "core/tet_mesh.h"
+#include "core/types.h"
+#include "meshing/triangle_mesh.h"
+
+namespace torsomorph {
+
+struct TemplateBone {
+  std::string name;     ///< T1..T12, L1..L5, pelvis, sternum, rib_L1..rib_L12, rib_R1..rib_R12
+  std::string kind;     ///< "vertebra", "pelvis", "sternum", "rib"
+  Pose frame;           ///< X_WB at rest [mm]: origin and axes of the bone (vertebra: body centre,
+                        ///< x left, y along the superior endplate normal, z anterior)
+  TriangleMesh surface; ///< closed, outward, in world coordinates at rest [mm]
+  /// The bone as the soft tissue sees it: one or more coarse closed surfaces inside the
+  /// bone (its core), meshed as holes whose nodes move with the bone. Keeps the tissue mesh
+  /// at a chosen resolution instead of resolving every process and gap of the bone.
+  std::vector<TriangleMesh> cores;
+  /// For bones too thin to be holes (ribs): points inside the bone inserted as tissue nodes
+  /// that move with it [mm].
+  std::vector<Eigen::Vector3d> anchors;
+};
+
+struct TemplateJoint {
+  std::string name;
+  std::string kind;     ///< "intervertebral", "lumbosacral", "costovertebral", "costal_cartilage"
+  std::string bone_a, bone_b;
+  Pose frame;           ///< joint frame at rest [mm]; both bones' joint frames coincide with it
+  Vector6d stiffness;   ///< along the frame's axes: 3 x [N/m], 3 x [N m/rad]
+  /// Only used when the soft tissue (which models the costal cartilage) is left out.
+  bool replaces_tissue = false;
+  std::string source;   ///< where the stiffness comes from
+};
+
+struct Landmark {
+  std::string name;     ///< e.g. "T7.center", "T7.upper_endplate", "rib_L6.head", "sternum.notch"
+  std::string bone;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< at rest [mm]
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();    ///< unit direction when meaningful, else 0
+  double width = 0.0;   ///< endplates: frontal width [mm]
+  double depth = 0.0;   ///< endplates: sagittal depth [mm]
+};
+
+struct TissueMaterial {
+  std::string name;
+  double youngs_modulus = 0.0;  ///< [Pa]
+  double poisson_ratio = 0.0;
+};
+
+/// A closed surface enclosing a region of the tissue with its own material (cartilage).
+struct TissueRegion {
+  std::string name;      ///< e.g. "cartilage_L3"
+  int material = 1;      ///< index into TemplateTissue::materials
+  std::string bone_a, bone_b;  ///< the bones it joins (its end nodes are embedded in them)
+  TriangleMesh surface;  ///< [mm]
+};
+
+struct TemplateTissue {
+  TetMesh mesh;                         ///< nodes [mm], region per tetrahedron = material index
+  std::vector<TissueMaterial> materials;  ///< 0: soft tissue, 1: costal cartilage
+  std::vector<int> node_bone;           ///< bone index a node is embedded in, or -1
+  TriangleMesh skin;                    ///< outer surface [mm]
+  std::vector<TissueRegion> regions;    ///< cartilage surfaces [mm]
+};
+
+/// Bounds of TemplateParameters::max_tet_volume_mm3 [mm^3]: below the lower one the tissue
+/// mesh grows past a million tetrahedra (the fine resolution uses 1000 mm^3 for 53k).
+inline constexpr double kMinTetVolume = 250.0;
+inline constexpr double kMaxTetVolume = 1e6;
+
+/// Parameters of the built-in generator.
+struct TemplateParameters {
+  double age_years = 14.0;
+  double stature_mm = 1600.0;        ///< default: 14-year-old girl, about the 50th percentile
+  double rib_cage_width_mm = 250.0;  ///< outer width at rib 6, frontal
+  double kyphosis_deg = 40.0;        ///< T1 to T12 (Mac-Thiong et al. 2004 adolescents: 43)
+  double lordosis_deg = 45.0;        ///< L1 to L5 (Mac-Thiong et al. 2004, L1-S1: 48.5)
+  std::string resolution = "default";  ///< coarse | default | fine
+  double max_tet_volume_mm3 = 0.0;   ///< overrides the resolution's volume bound when > 0
+};
+
+struct TorsoTemplate {
+  std::vector<TemplateBone> bones;
+  std::vector<TemplateJoint> joints;
+  std::vector<Landmark> landmarks;
+  TemplateTissue tissue;
+  TemplateParameters parameters;
+  std::string generator;  ///< "torsomorph <version>" or "custom"
+
+  int bone_index(const std::string& name) const;          ///< -1 when absent
+  const Landmark* landmark(const std::string& name) const;  ///< nullptr when absent
+};
+
+/// The vertebra names T1..T12, L1..L5.
+const std::vector<std::string>& template_vertebra_names();
+
+/// Index 0..16 of a level name T1..L5, or -1.
+int level_index(const std::string& name);
+
+}  // namespace torsomorph

@@ -1,0 +1,170 @@
+#include "core/svg.h"
+
+#include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <vector>
+#include <sstream>
+
+namespace torsomorph {
+
+namespace {
+// Model y up -> SVG y down: flip sign of y; the view box takes care of the offset.
+std::string pt(const Eigen::Vector2d& p) {
+  std::ostringstream s;
+  s.precision(6);
+  s << p.x() << ',' << -p.y();
+  return s.str();
+}
+std::string escape(const std::string& in) {
+  std::string out;
+  for (char c : in) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
+}  // namespace
+
+void SvgCanvas::extend(const Eigen::Vector2d& p) {
+  lo_ = lo_.cwiseMin(p);
+  hi_ = hi_.cwiseMax(p);
+}
+
+void SvgCanvas::polyline(const std::vector<Eigen::Vector2d>& points, const std::string& stroke, double width,
+                         double opacity) {
+  if (points.empty()) return;
+  std::ostringstream s;
+  s << "<polyline fill=\"none\" stroke=\"" << stroke << "\" stroke-width=\"" << width << "\" stroke-opacity=\""
+    << opacity << "\" stroke-linejoin=\"round\" points=\"";
+  for (const auto& p : points) {
+    s << pt(p) << ' ';
+    extend(p);
+  }
+  s << "\"/>";
+  items_.push_back(s.str());
+}
+
+void SvgCanvas::polygon(const std::vector<Eigen::Vector2d>& points, const std::string& fill, double opacity,
+                        const std::string& stroke, double width) {
+  if (points.empty()) return;
+  std::ostringstream s;
+  s << "<polygon fill=\"" << fill << "\" fill-opacity=\"" << opacity << "\" stroke=\"" << stroke
+    << "\" stroke-width=\"" << width << "\" points=\"";
+  for (const auto& p : points) {
+    s << pt(p) << ' ';
+    extend(p);
+  }
+  s << "\"/>";
+  items_.push_back(s.str());
+}
+
+void SvgCanvas::circle(const Eigen::Vector2d& c, double r, const std::string& fill, const std::string& stroke,
+                       double width) {
+  std::ostringstream s;
+  s << "<circle cx=\"" << c.x() << "\" cy=\"" << -c.y() << "\" r=\"" << r << "\" fill=\"" << fill << "\" stroke=\""
+    << stroke << "\" stroke-width=\"" << width << "\"/>";
+  items_.push_back(s.str());
+  extend(c - Eigen::Vector2d::Constant(r));
+  extend(c + Eigen::Vector2d::Constant(r));
+}
+
+void SvgCanvas::cross(const Eigen::Vector2d& c, double size, const std::string& stroke, double width) {
+  const double h = 0.5 * size;
+  polyline({c + Eigen::Vector2d(-h, -h), c + Eigen::Vector2d(h, h)}, stroke, width);
+  polyline({c + Eigen::Vector2d(-h, h), c + Eigen::Vector2d(h, -h)}, stroke, width);
+}
+
+void SvgCanvas::text(const Eigen::Vector2d& at, const std::string& str, double size, const std::string& fill) {
+  std::ostringstream s;
+  s << "<text x=\"" << at.x() << "\" y=\"" << -at.y() << "\" font-family=\"sans-serif\" font-size=\"" << size
+    << "\" fill=\"" << fill << "\">" << escape(str) << "</text>";
+  items_.push_back(s.str());
+  extend(at);
+}
+
+void SvgCanvas::image(const std::string& href, const Eigen::Vector2d& top_left, const Eigen::Vector2d& size, bool mirror) {
+  std::ostringstream s;
+  // Mirrored: drawn at -x under scale(-1, 1), so that it lands on [x, x + w] flipped.
+  const double x = mirror ? -(top_left.x() + size.x()) : top_left.x();
+  s << "<image href=\"" << escape(href) << "\" x=\"" << x << "\" y=\"" << -top_left.y() << "\" width=\"" << size.x()
+    << "\" height=\"" << size.y() << "\" preserveAspectRatio=\"none\"" << (mirror ? " transform=\"scale(-1,1)\"" : "") << "/>";
+  items_.insert(items_.begin(), s.str());
+  extend(top_left);
+  extend(top_left + Eigen::Vector2d(size.x(), -size.y()));
+}
+
+bool image_size(const std::string& file, int& width, int& height) {
+  std::ifstream in(file, std::ios::binary);
+  std::vector<unsigned char> h(64 * 1024);
+  in.read(reinterpret_cast<char*>(h.data()), static_cast<std::streamsize>(h.size()));
+  const size_t n = static_cast<size_t>(in.gcount());
+  if (n >= 24 && h[0] == 0x89 && h[1] == 'P' && h[2] == 'N' && h[3] == 'G') {
+    width = (h[16] << 24) | (h[17] << 16) | (h[18] << 8) | h[19];
+    height = (h[20] << 24) | (h[21] << 16) | (h[22] << 8) | h[23];
+    return width > 0 && height > 0;
+  }
+  if (n >= 4 && h[0] == 0xFF && h[1] == 0xD8) {
+    // Walk the JPEG segments to a start-of-frame marker.
+    size_t i = 2;
+    while (i + 9 < n) {
+      if (h[i] != 0xFF) return false;
+      const unsigned char marker = h[i + 1];
+      const size_t len = static_cast<size_t>((h[i + 2] << 8) | h[i + 3]);
+      if ((marker >= 0xC0 && marker <= 0xC3) || (marker >= 0xC5 && marker <= 0xC7) || (marker >= 0xC9 && marker <= 0xCB) ||
+          (marker >= 0xCD && marker <= 0xCF)) {
+        height = (h[i + 5] << 8) | h[i + 6];
+        width = (h[i + 7] << 8) | h[i + 8];
+        return width > 0 && height > 0;
+      }
+      i += 2 + len;
+    }
+  }
+  return false;
+}
+
+std::string data_uri(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve(bytes.size() * 4 / 3 + 4);
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= static_cast<unsigned char>(bytes[i + 1]) << 8;
+    if (i + 2 < bytes.size()) v |= static_cast<unsigned char>(bytes[i + 2]);
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? table[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? table[v & 63] : '=';
+  }
+  const bool png = bytes.size() > 4 && static_cast<unsigned char>(bytes[0]) == 0x89;
+  return std::string("data:") + (png ? "image/png" : "image/jpeg") + ";base64," + out;
+}
+
+std::string SvgCanvas::str(double margin, double ppm) const {
+  Eigen::Vector2d lo = lo_, hi = hi_;
+  if (lo.x() > hi.x()) lo = hi = Eigen::Vector2d::Zero();
+  lo -= Eigen::Vector2d::Constant(margin);
+  hi += Eigen::Vector2d::Constant(margin);
+  const double w = hi.x() - lo.x(), h = hi.y() - lo.y();
+  std::ostringstream s;
+  s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+    << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w * ppm << "\" height=\"" << h * ppm
+    << "\" viewBox=\"" << lo.x() << ' ' << -hi.y() << ' ' << w << ' ' << h << "\">\n"
+    << "<rect x=\"" << lo.x() << "\" y=\"" << -hi.y() << "\" width=\"" << w << "\" height=\"" << h
+    << "\" fill=\"white\"/>\n";
+  for (const auto& item : items_) s << item << '\n';
+  if (!title_.empty()) {
+    s << "<text x=\"" << lo.x() + 0.25 * margin << "\" y=\"" << -hi.y() + 0.5 * margin
+      << "\" font-family=\"sans-serif\" font-size=\"" << std::max(4.0, 0.3 * margin) << "\" fill=\"#222\">"
+      << escape(title_) << "</text>\n";
+  }
+  s << "</svg>\n";
+  return s.str();
+}
+
+}  // namespace torsomorph

@@ -1,0 +1,181 @@
+#include "experiments/cli/bench.h"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <stdlib.h>
+
+#include <nlohmann/json.hpp>
+#include <cstdio>
+#include <string>
+
+#include "coupling/newton_solver.h"
+#include "experiments/cli/fit_command.h"
+#include "experiments/output/fit_output.h"
+#include "tests/fixtures/random_system.h"
+#include "tests/fixtures/soft_block.h"
+#include "experiments/fit/torso_model.h"
+#include "anatomy/template_generator.h"
+#include "tests/fixtures/spine_chain.h"
+
+namespace torsomorph {
+
+namespace {
+
+struct Totals {
+  int solves = 0, iterations = 0;
+  double total = 0, analysis = 0, assembly = 0, factorization = 0, solve = 0, line_search = 0;
+  NewtonReport last;
+  void add(const NewtonReport& r) {
+    ++solves;
+    iterations += r.iterations;
+    total += r.time_total;
+    analysis += r.time_analysis;
+    assembly += r.time_assembly;
+    factorization += r.time_factorization;
+    solve += r.time_solve;
+    line_search += r.time_line_search;
+    last = r;
+  }
+};
+
+void print(std::ostream& out, const std::string& title, const Totals& t) {
+  // Every iterate is assembled and factorized (the last one to confirm convergence).
+  const double it = std::max(1, t.iterations + t.solves);
+  char line[256];
+  out << title << "\n";
+  std::snprintf(line, sizeof line, "  unknowns %d, Hessian nonzeros (upper) %lld, factor nonzeros %.0f, ordering %s\n",
+                t.last.unknowns, static_cast<long long>(t.last.hessian_nonzeros), t.last.factor_nonzeros,
+                t.last.ordering.c_str());
+  out << line;
+  std::snprintf(line, sizeof line, "  %d solves, %.1f Newton steps per solve, %s\n", t.solves,
+                static_cast<double>(t.iterations) / t.solves, t.last.status.c_str());
+  out << line;
+  std::snprintf(line, sizeof line, "  per solve: total %.3f ms, symbolic analysis %.3f ms\n",
+                1e3 * t.total / t.solves, 1e3 * t.analysis / t.solves);
+  out << line;
+  std::snprintf(line, sizeof line,
+                "  per Newton iterate: %.3f ms = assembly %.3f + factorization %.3f + solve %.3f + line search %.3f ms\n",
+                1e3 * (t.assembly + t.factorization + t.solve + t.line_search) / it, 1e3 * t.assembly / it,
+                1e3 * t.factorization / it, 1e3 * t.solve / it, 1e3 * t.line_search / it);
+  out << line;
+  out.flush();
+}
+
+}  // namespace
+
+void run_bench(const BenchOptions& options, std::ostream& out) {
+  if (!options.fit_case.empty()) {
+    // The whole fit, as `torsomorph fit` runs it, with the phases from its metrics.json.
+    // A private temporary folder (never a fixed name someone else may own).
+    std::string tmpl = (std::filesystem::temp_directory_path() / "torsomorph_bench_XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("bench: cannot create a temporary folder in " + tmpl);
+    const std::filesystem::path scratch = tmpl, dir = scratch / "fit";
+    FitOptions fo;
+    fo.case_file = options.fit_case;
+    fo.out = dir;
+    fo.quiet = true;
+    for (bool tissue : {true, false}) {
+      fo.soft_tissue = tissue;
+      const auto t0 = std::chrono::steady_clock::now();
+      const int code = run_fit(fo);
+      const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::ifstream in((code == 3 ? std::filesystem::path(dir.string() + kNotConvergedSuffix) : dir) / "metrics.json");
+      const nlohmann::json m = nlohmann::json::parse(in);
+      char line[400];
+      std::snprintf(line, sizeof line,
+                    "fit of %s (%s, %d tetrahedra): %.2f s = template %.2f + model %.2f + solve %.2f (%d Newton steps, "
+                    "factorization %.2f) + metrics and output %.2f s; exit %d\n",
+                    options.fit_case.c_str(), tissue ? "soft tissue" : "no soft tissue", m["model"]["tetrahedra"].get<int>(), total,
+                    m["timing"]["template_s"].get<double>(), m["timing"]["model_s"].get<double>(), m["timing"]["solve_s"].get<double>(),
+                    m["solver"]["iterations"].get<int>(), m["solver"]["time_s"]["factorization"].get<double>(),
+                    m["timing"]["metrics_and_output_s"].get<double>(), code);
+      out << line;
+    }
+    std::filesystem::remove_all(scratch);
+    out.flush();
+  }
+  if (options.template_generation) {
+    out << "template generation (built-in torso, skeleton + skin + TetGen tissue):\n";
+    for (const char* res : {"coarse", "default", "fine"}) {
+      TemplateParameters p;
+      p.resolution = res;
+      std::vector<std::pair<std::string, double>> phases;
+      const auto t0 = std::chrono::steady_clock::now();
+      auto last = t0;
+      std::string current = "start";
+      const TorsoTemplate tpl = generate_template(p, true, [&](const std::string& phase) {
+        const auto now = std::chrono::steady_clock::now();
+        phases.emplace_back(current, std::chrono::duration<double>(now - last).count());
+        current = phase;
+        last = now;
+      });
+      const auto t1 = std::chrono::steady_clock::now();
+      phases.emplace_back(current, std::chrono::duration<double>(t1 - last).count());
+      const TorsoModel model(tpl);
+      const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      char line[300];
+      std::snprintf(line, sizeof line, "  %-7s %6d tetrahedra, %5d free nodes: generation %.2f s (", res, tpl.tissue.mesh.num_tets(),
+                    model.tissue()->num_free_nodes(), std::chrono::duration<double>(t1 - t0).count());
+      out << line;
+      bool first = true;
+      for (const auto& [name, secs] : phases) {
+        if (name == "start") continue;
+        std::snprintf(line, sizeof line, "%s%s %.2f", first ? "" : ", ", name.c_str(), secs);
+        out << line;
+        first = false;
+      }
+      std::snprintf(line, sizeof line, "), mechanical model %.2f s\n", build);
+      out << line;
+    }
+    out.flush();
+  }
+  if (options.chain) {
+    Totals t;
+    for (int r = 0; r < options.chain_repeats; ++r) {
+      SpineChain chain = make_spine_chain();
+      add_scoliosis_targets(chain, 1e12);
+      Configuration q = chain.rest;
+      t.add(newton_solve({&chain.joints, &chain.targets}, q));
+    }
+    print(out, "spine chain: 17 vertebrae, 16 Table 2 joints, 3 target springs (apex weight 1e12)", t);
+  }
+  if (options.random) {
+    Totals t;
+    const int n = options.random_bodies;
+    for (int r = 0; r < options.random_repeats; ++r) {
+      RandomSystem s = make_random_system(n, n / 2, 0.1, 7 + static_cast<unsigned>(r));
+      Configuration q = s.rest;
+      t.add(newton_solve({&s.joints, &s.targets}, q));
+    }
+    print(out,
+          "random multibody system: " + std::to_string(n) + " bodies, " + std::to_string(n - 1 + n / 2) +
+              " joints (tree + loops), target springs on 10 % of the bodies",
+          t);
+  }
+  for (int size : options.tissue_sizes) {
+    // TetGen's quality refinement leaves the mean volume about 1/2.9 of the bound; one
+    // rescaled second meshing brings the count close to the requested size.
+    const double tissue_volume = 0.2 * 0.1 * 0.1 - 2 * 0.03 * 0.03 * 0.03;
+    double bound = 2.9 * tissue_volume / size;
+    const auto t0 = std::chrono::steady_clock::now();
+    SoftBlock b = make_soft_block(bound);
+    bound *= static_cast<double>(b.volume.mesh.num_tets()) / size;
+    b = make_soft_block(bound);
+    const double meshing = 0.5 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    Configuration q = b.rest;
+    Totals t;
+    t.add(newton_solve({b.tissue.get(), &b.targets}, q));
+    char line[200];
+    std::snprintf(line, sizeof line, " (TetGen and setup %.2f s)", meshing);
+    print(out,
+          "soft-tissue block: " + std::to_string(b.volume.mesh.num_tets()) + " tetrahedra, " +
+              std::to_string(b.tissue->num_free_nodes()) + " free nodes, 2 embedded bones (" +
+              std::to_string(b.tissue->num_embedded_nodes()) + " nodes), 2 target springs" + line,
+          t);
+  }
+}
+
+}  // namespace torsomorph

@@ -1,0 +1,77 @@
+#include "experiments/cli/fit_command.h"
+
+#include <chrono>
+#include <cstdio>
+
+#include "anatomy/template_generator.h"
+#include "anatomy/template_io.h"
+#include "core/input_file.h"
+#include "experiments/case/case_file.h"
+#include "experiments/fit/fit.h"
+#include "experiments/output/fit_output.h"
+
+namespace torsomorph {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
+int run_fit(const FitOptions& o) {
+  auto say = [&](const std::string& s) {
+    if (!o.quiet) std::fprintf(stderr, "fit: %s\n", s.c_str());
+  };
+  // ---- Input (errors here leave nothing behind) -----------------------------------------
+  const CaseFile cs = read_case(o.case_file);
+  // The result folder is checked and its staging folder made before any work.
+  OutputOptions out_options;
+  out_options.command = "fit";
+  out_options.inputs = {o.case_file};
+  if (o.template_dir) out_options.inputs.push_back(*o.template_dir);
+  if (o.params_file) out_options.inputs.push_back(*o.params_file);
+  out_options.alternative_suffixes = {kNotConvergedSuffix};
+  OutputDir dir(o.out, out_options);
+
+  const auto t0 = Clock::now();
+  TorsoTemplate base;
+  FitSources sources;
+  if (o.template_dir) {
+    base = read_template(*o.template_dir);
+    check_template_for_fit(base, cs, o.soft_tissue, display_path(*o.template_dir / "template.json"));
+    sources.template_description = display_path(fs::absolute(*o.template_dir));
+  } else {
+    TemplateParameters tp;
+    tp.resolution = o.resolution;
+    base = generate_template(tp, o.soft_tissue, [&](const std::string& phase) { say("template: " + phase); });
+    sources.template_description = "built-in " + o.resolution;
+  }
+  sources.template_s = since(t0);
+
+  FitSettings settings;
+  settings.soft_tissue = o.soft_tissue;
+  settings.on_phase = say;
+  if (!o.quiet) {
+    settings.on_iteration = [](const NewtonIteration& it) {
+      std::fprintf(stderr, "\rfit: newton %3d  E = %.6e J  |g| = %.3e  step %.3g   ", it.iteration, it.energy, it.gradient_norm, it.step);
+    };
+  }
+  const FitResult r = fit(cs, base, o.params, settings);
+  if (!o.quiet) std::fprintf(stderr, "\n");
+  const fs::path dest = write_fit_result(r, sources, dir);
+
+  if (!o.quiet) {
+    std::printf("fit: %s after %d Newton iterations (%.2f s in all); results in %s\n", r.report.status.c_str(), r.report.iterations,
+                since(t0) + 0.0, display_path(dest).c_str());
+  }
+  if (!r.converged()) {
+    std::fprintf(stderr, "torsomorph fit: the solve did not converge (%s); partial result in %s\n", r.report.status.c_str(),
+                 display_path(dest).c_str());
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace torsomorph

@@ -1,0 +1,205 @@
+// The torsomorph command.
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "core/errors.h"
+#include "experiments/cli/bench.h"
+#include "experiments/cli/demo.h"
+#include "experiments/cli/fit_command.h"
+#include "core/json_reader.h"
+#include "core/output_dir.h"
+#include "experiments/studies/synthetic_case.h"
+#include "anatomy/template_io.h"
+#include "anatomy/template_generator.h"
+
+namespace {
+
+// A finite number in [lo, hi], with the bounds printed as people write them (CLI11's own
+// range check lets NaN through and prints bounds with six decimals).
+CLI::Validator finite_range(double lo, double hi, const std::string& unit = "") {
+  const std::string range = torsomorph::human_number(lo) + " to " + torsomorph::human_number(hi) + (unit.empty() ? "" : " " + unit);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == text.c_str() || *end != '\0') return "'" + text + "' is not a number (" + range + ")";
+        if (!std::isfinite(v) || errno == ERANGE) return "'" + text + "' is not a finite number (" + range + ")";
+        if (v < lo || v > hi) return text + " is out of range: " + range;
+        return "";
+      },
+      "NUMBER in " + range);
+}
+
+// A whole number in [lo, hi].
+CLI::Validator whole_range(long lo, long hi) {
+  const std::string range = std::to_string(lo) + " to " + std::to_string(hi);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const long v = std::strtol(text.c_str(), &end, 10);
+        if (text.empty() || end == text.c_str() || *end != '\0' || errno == ERANGE) {
+          return "'" + text + "' is not a whole number (" + range + ")";
+        }
+        if (v < lo || v > hi) return text + " is out of range: " + range;
+        return "";
+      },
+      "INTEGER in " + range);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"torsomorph: personalized torso skeleton models of scoliosis patients from biplanar radiographs"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "torsomorph 0.1.0");
+
+  torsomorph::DemoOptions demo;
+  std::string demo_out = "out/demo";
+  CLI::App* demo_cmd = app.add_subcommand("demo", "Solve the 17-vertebra spine chain pulled into a scoliosis and write the result");
+  demo_cmd->add_option("--out", demo_out, "output folder (written atomically)")->capture_default_str();
+  demo_cmd->add_option("--apex-weight", demo.apex_rotation_weight, "apex rotation weight [N m/rad]")
+      ->capture_default_str()
+      ->check(finite_range(0.0, 1e15, "N m/rad"));
+  demo_cmd->add_option("--stiffness-scale", demo.joint_stiffness_scale, "factor on every joint stiffness")
+      ->capture_default_str()
+      ->check(finite_range(1e-6, 1e6));
+  demo_cmd->add_option("--max-iterations", demo.max_iterations, "Newton iteration budget")
+      ->capture_default_str()
+      ->check(whole_range(0, 10000));
+  demo_cmd->add_flag("--quiet", demo.quiet, "no progress output");
+
+  torsomorph::FitOptions fit;
+  std::string fit_case, fit_out = "out/fit", fit_template, fit_params;
+  bool no_tissue = false;
+  CLI::App* fit_cmd = app.add_subcommand("fit", "Fit the template torso to an annotated case and write the model, metrics and pictures");
+  fit_cmd->add_option("case", fit_case, "case file (torsomorph-case/1 JSON)")->required();
+  fit_cmd->add_option("--out", fit_out, "output folder (written atomically)")->capture_default_str();
+  fit_cmd->add_option("--template", fit_template, "custom template folder (default: the built-in template)");
+  fit_cmd->add_option("--resolution", fit.resolution, "resolution of the built-in template")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"coarse", "default", "fine"}));
+  fit_cmd->add_option("--params", fit_params, "JSON of weights, stiffness, materials and solver options (see 'torsomorph params')");
+  fit_cmd->add_flag("--no-soft-tissue", no_tissue, "bones and joints only (costal cartilage as joints)");
+  fit_cmd->add_flag("--quiet", fit.quiet, "no progress output");
+  CLI::App* params_cmd = app.add_subcommand("params", "Print the default fit parameters as JSON");
+
+  std::string example_kind, example_out;
+  CLI::App* example_cmd = app.add_subcommand("example-case", "Write one of the bundled synthetic example cases");
+  example_cmd->add_option("kind", example_kind, "rt_ll | thoracic_partial | frontal_only")
+      ->required()
+      ->check(CLI::IsMember({"rt_ll", "thoracic_partial", "frontal_only"}));
+  example_cmd->add_option("--out", example_out, "case file to write")->required();
+  bool example_force = false;
+  example_cmd->add_flag("--force", example_force, "replace an existing file");
+
+  torsomorph::TemplateParameters tparams;
+  std::string template_out = "out/template";
+  bool template_quiet = false;
+  CLI::App* template_cmd = app.add_subcommand("template", "Generate the built-in template torso and write its folder");
+  template_cmd->add_option("--out", template_out, "output folder (written atomically)")->capture_default_str();
+  template_cmd->add_option("--age", tparams.age_years, "age [years]")->capture_default_str()->check(finite_range(8.0, 25.0, "years"));
+  template_cmd->add_option("--stature", tparams.stature_mm, "stature [mm]")->capture_default_str()->check(finite_range(1100.0, 1900.0, "mm"));
+  template_cmd->add_option("--rib-cage-width", tparams.rib_cage_width_mm, "outer width at rib 6 [mm]")
+      ->capture_default_str()
+      ->check(finite_range(160.0, 340.0, "mm"));
+  template_cmd->add_option("--kyphosis", tparams.kyphosis_deg, "T1-T12 kyphosis [deg]")->capture_default_str()->check(finite_range(10.0, 70.0, "deg"));
+  template_cmd->add_option("--lordosis", tparams.lordosis_deg, "L1-L5 lordosis [deg]")->capture_default_str()->check(finite_range(10.0, 75.0, "deg"));
+  template_cmd->add_option("--resolution", tparams.resolution, "tissue and bone resolution")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"coarse", "default", "fine"}));
+  template_cmd->add_option("--max-tet-volume", tparams.max_tet_volume_mm3, "tetrahedron volume bound [mm^3], overrides --resolution")
+      ->check(finite_range(torsomorph::kMinTetVolume, torsomorph::kMaxTetVolume, "mm^3"));
+  template_cmd->add_flag("--quiet", template_quiet, "no progress output");
+
+  torsomorph::BenchOptions bench;
+  CLI::App* bench_cmd = app.add_subcommand("bench", "Print solver timings per Newton iteration and per phase");
+  bench_cmd->add_option("--chain-repeats", bench.chain_repeats, "solves of the spine chain")
+      ->capture_default_str()
+      ->check(whole_range(1, 1000000));
+  bench_cmd->add_option("--bodies", bench.random_bodies, "bodies of the random system")
+      ->capture_default_str()
+      ->check(whole_range(2, 1000000));
+  bench_cmd->add_option("--random-repeats", bench.random_repeats, "solves of the random system")
+      ->capture_default_str()
+      ->check(whole_range(1, 1000));
+
+  bench_cmd->add_option("--tissue-sizes", bench.tissue_sizes, "approximate tetrahedron counts of the soft-tissue runs")
+      ->capture_default_str();
+  bool no_chain = false, no_random = false, no_template = false;
+  bench_cmd->add_flag("--no-template", no_template, "skip the template generation timings");
+  bench_cmd->add_option("--fit-case", bench.fit_case, "case whose whole fit is timed (empty: skip)")->capture_default_str();
+  bench_cmd->add_flag("--no-chain", no_chain, "skip the spine chain");
+  bench_cmd->add_flag("--no-random", no_random, "skip the random multibody system");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    if (*demo_cmd) return torsomorph::run_demo(demo_out, demo);
+    if (*fit_cmd) {
+      fit.case_file = fit_case;
+      fit.out = fit_out;
+      if (!fit_template.empty()) fit.template_dir = fit_template;
+      if (!fit_params.empty()) {
+        fit.params = torsomorph::read_fit_params(fit_params);
+        fit.params_file = fit_params;
+      }
+      fit.soft_tissue = !no_tissue;
+      return torsomorph::run_fit(fit);
+    }
+    if (*example_cmd) {
+      // The destination is checked before the template is generated.
+      torsomorph::check_output_file(example_out, example_force);
+      const torsomorph::TorsoTemplate tpl = torsomorph::generate_template(torsomorph::TemplateParameters{}, false);
+      torsomorph::write_file_atomically(example_out, torsomorph::synthetic_case(tpl, torsomorph::example_spec(example_kind)).dump(1) + "\n",
+                                        true);
+      return 0;
+    }
+    if (*params_cmd) {
+      std::printf("%s\n", torsomorph::to_json(torsomorph::FitParams{}).dump(2).c_str());
+      return 0;
+    }
+    if (*template_cmd) {
+      torsomorph::OutputOptions options;
+      options.command = "template";
+      torsomorph::OutputDir out(template_out, options);
+      const torsomorph::TorsoTemplate tpl = torsomorph::generate_template(tparams, true, [&](const std::string& phase) {
+        if (!template_quiet) std::fprintf(stderr, "template: %s\n", phase.c_str());
+      });
+      torsomorph::write_template(tpl, out);
+      out.commit();
+      if (!template_quiet) {
+        std::printf("template: %zu bones, %zu joints, %zu landmarks, %d tetrahedra; written to %s\n", tpl.bones.size(),
+                    tpl.joints.size(), tpl.landmarks.size(), tpl.tissue.mesh.num_tets(), torsomorph::display_path(out.destination()).c_str());
+      }
+      return 0;
+    }
+    if (*bench_cmd) {
+      bench.chain = !no_chain;
+      bench.random = !no_random;
+      bench.template_generation = !no_template;
+      torsomorph::run_bench(bench, std::cout);
+      return 0;
+    }
+  } catch (const torsomorph::InputError& e) {
+    std::fprintf(stderr, "torsomorph: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "torsomorph: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

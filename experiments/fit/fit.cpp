@@ -1,0 +1,241 @@
+#include "experiments/fit/fit.h"
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "anatomy/template_generator.h"
+#include "core/errors.h"
+#include "core/so3.h"
+#include "coupling/newton_solver.h"
+#include "experiments/fit/template_scaling.h"
+
+namespace torsomorph {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kM = 1e-3;  // metres per millimetre
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+
+// The pose of every bone of `tpl` (rest, mm) moved to configuration q, as a template copy
+// whose surfaces and landmarks are where the fit put them.
+TorsoTemplate moved_template(const TorsoTemplate& tpl, const Configuration& q) {
+  TorsoTemplate t = tpl;
+  for (size_t b = 0; b < t.bones.size(); ++b) {
+    Pose now = q.body(static_cast<int>(b));
+    now.t /= kM;
+    const Pose move = now * tpl.bones[b].frame.inverse();
+    TemplateBone& bone = t.bones[b];
+    bone.frame = now;
+    for (int i = 0; i < bone.surface.num_vertices(); ++i) bone.surface.vertices.col(i) = move.apply(bone.surface.vertices.col(i));
+  }
+  t.landmarks = moved_landmarks(tpl, q);
+  t.tissue.skin = TriangleMesh{};
+  t.tissue.regions.clear();
+  return t;
+}
+
+// Template materials take the parameters' values by name.
+void set_materials(TorsoTemplate& t, const FitParams& p) {
+  for (TissueMaterial& m : t.tissue.materials) {
+    if (m.name == "soft_tissue") m = {m.name, p.soft_tissue_youngs_modulus, p.soft_tissue_poisson_ratio};
+    if (m.name == "costal_cartilage") m = {m.name, p.cartilage_youngs_modulus, p.cartilage_poisson_ratio};
+  }
+}
+
+
+}  // namespace
+
+void check_template_for_fit(const TorsoTemplate& t, const CaseFile& c, bool soft_tissue, const std::string& file) {
+  auto need_bone = [&](const std::string& name, const std::string& kind) {
+    const int b = t.bone_index(name);
+    if (b < 0) throw InputError(file, "bones", "the fit needs a bone named '" + name + "' (kind " + kind + "); bones are matched by name");
+    if (t.bones[static_cast<size_t>(b)].kind != kind) {
+      throw InputError(file, "bones", "bone '" + name + "' must be of kind " + kind + ", is " + t.bones[static_cast<size_t>(b)].kind);
+    }
+  };
+  auto need_landmark = [&](const std::string& name, bool normal) {
+    const Landmark* l = t.landmark(name);
+    if (!l) throw InputError(file, "landmarks", "the fit needs landmark '" + name + "'");
+    if (normal && !(l->normal.squaredNorm() > 0.5)) throw InputError(file, "landmarks", "landmark '" + name + "' needs a unit normal");
+  };
+  for (const std::string& v : template_vertebra_names()) {
+    need_bone(v, "vertebra");
+    need_landmark(v + ".center", false);
+    need_landmark(v + ".upper_endplate", true);
+    need_landmark(v + ".lower_endplate", true);
+  }
+  need_bone("pelvis", "pelvis");
+  for (const char* l : {"pelvis.S1", "pelvis.iliac_crest_left", "pelvis.iliac_crest_right"}) need_landmark(l, false);
+  if (c.rib_cage_width) {
+    for (const char* side : {"rib_L", "rib_R"}) need_bone(side + std::to_string(c.rib_cage_width->level), "rib");
+  }
+  if (soft_tissue && t.tissue.mesh.num_tets() == 0) {
+    throw InputError(file, "tissue", "the template has no soft tissue: pass --no-soft-tissue to fit bones and joints only");
+  }
+  for (size_t i = 0; i < t.tissue.materials.size(); ++i) {
+    const std::string& n = t.tissue.materials[i].name;
+    if (n != "soft_tissue" && n != "costal_cartilage") {
+      throw InputError(file, "materials[" + std::to_string(i) + "].name",
+                       "is '" + n + "': the fit sets the materials soft_tissue and costal_cartilage from its parameters, no others");
+    }
+  }
+}
+
+Pose FitResult::bone_pose_mm(const std::string& bone) const {
+  Pose X = solution.body(model->bone(bone));
+  X.t /= kM;
+  return X;
+}
+
+FitResult fit(const CaseFile& c, const TorsoTemplate& tpl, const FitParams& params, const FitSettings& settings) {
+  check_template_for_fit(tpl, c, settings.soft_tissue, "the template");
+  FitResult r;
+  r.input = c;
+  r.params = params;
+  r.targets = build_targets(c);
+  const Targets& tg = r.targets;
+  r.assumptions = tg.assumptions;
+  r.warnings = tg.warnings;
+  TorsoTemplate base = tpl;
+  set_materials(base, params);
+
+  auto t0 = Clock::now();
+  // ---- Global scale (section 3.1) and placement ------------------------------------------
+  const std::vector<std::string> levels = c.levels();
+  auto template_centre = [&](const std::string& l) { return base.landmark(l + ".center")->position; };
+  double s_long = 1.0;
+  {
+    // T1-L5 distance, or the span of the highest and lowest frontal levels; projected like
+    // the target (frontal only when a sagittal position is missing).
+    std::string top = "T1", bottom = "L5";
+    if (!tg.t1_l5_length_mm) {
+      top = levels.front();
+      bottom = levels.back();
+    }
+    const VertebraTarget &a = tg.vertebrae.at(top), &b = tg.vertebrae.at(bottom);
+    const bool three_d = a.sagittal && b.sagittal;
+    Eigen::Vector3d dt = a.position - b.position, dm = template_centre(top) - template_centre(bottom);
+    if (!three_d) dt.z() = dm.z() = 0.0;
+    s_long = dt.norm() / dm.norm();
+  }
+  double s_trans = s_long;
+  if (tg.rib_cage_width_mm) s_trans = *tg.rib_cage_width_mm / template_rib_cage_width(base, tg.rib_cage_level);
+  const Eigen::Vector3d scale(s_trans, s_long, s_long);
+  // L5 (or the lowest annotated vertebra) on its target; unknown depth keeps the template's.
+  const std::string anchor = tg.vertebrae.count("L5") && tg.vertebrae.at("L5").frontal ? "L5" : levels.back();
+  if (anchor != "L5") r.assumptions.push_back("L5 is not annotated: the template is placed by " + anchor);
+  const Eigen::Vector3d scaled_anchor = scale.cwiseProduct(template_centre(anchor));
+  Eigen::Vector3d offset = tg.vertebrae.at(anchor).position - scaled_anchor;
+  if (!tg.vertebrae.at(anchor).sagittal) offset.z() = 0.0;
+  r.placed = scaled_template(base, scale, offset);
+  r.scales = {s_trans, s_long, s_long, offset, anchor};
+  const TorsoTemplate& placed = r.placed;
+  r.model = std::make_unique<TorsoModel>(placed, TorsoModelOptions{.soft_tissue = settings.soft_tissue,
+                                                                   .joint_stiffness_scale = params.joint_stiffness_scale});
+  TorsoModel& model = *r.model;
+  r.model_s = since(t0);
+
+  // ---- Target springs (section 3.2) ------------------------------------------------------
+  std::set<int> apex, neighbour;
+  for (const TargetCurve& c : tg.curves) {
+    if (c.cobb_deg < params.apex_min_cobb_deg) continue;
+    const int a = level_index(c.apex);
+    apex.insert(a);
+    neighbour.insert(a - 1);
+    neighbour.insert(a + 1);
+  }
+  for (const auto& [level, v] : tg.vertebrae) {
+    const int bone = model.bone(level);
+    const int li = level_index(level);
+    WeightRow w = apex.count(li) ? params.apex
+                  : neighbour.count(li) ? params.apex_neighbour
+                  : li <= 5 ? params.upper_thoracic
+                            : params.other;
+    const Landmark* up = placed.landmark(level + ".upper_endplate");
+    double phi = v.frontal_tilt_deg, psi = v.sagittal_tilt_deg;
+    Eigen::Vector3d x = v.position;
+    if (!v.frontal) {
+      w.translation.x() = 0.0;
+      w.rotation.z() = 0.0;
+      phi = frontal_tilt_deg(up->normal);
+      x.x() = placed.landmark(level + ".center")->position.x();
+    }
+    if (!v.sagittal) {
+      w.translation.z() = 0.0;
+      w.rotation.x() = 0.0;
+      psi = sagittal_tilt_deg(up->normal);
+      x.z() = placed.landmark(level + ".center")->position.z();
+    }
+    Pose target;
+    target.R = orientation_from(endplate_normal(phi, psi), v.axial_rotation_deg);
+    target.t = kM * x;
+    model.targets().add(level, Frame{bone, Pose{}}, target, TargetWeights{w.translation, w.rotation});
+  }
+  if (tg.pelvis.s1 || tg.pelvis.lateral_rotation_deg) {
+    const int pelvis = model.bone("pelvis");
+    const Pose& rest = model.rest().body(pelvis);
+    // A frame on the pelvis with world axes at rest, so that the weights act along the
+    // body's anatomical axes (lateral rotation about the anteroposterior axis).
+    Frame f{pelvis, Pose{rest.R.transpose(), Eigen::Vector3d::Zero()}};
+    WeightRow w = params.pelvis;
+    Pose target{Eigen::Matrix3d::Identity(), rest.t};
+    if (tg.pelvis.s1) {
+      Eigen::Vector3d s1 = *tg.pelvis.s1;
+      if (!tg.pelvis.s1_sagittal) {
+        s1.z() = placed.landmark("pelvis.S1")->position.z();
+        w.translation.z() = 0.0;
+      }
+      target.t = kM * s1;
+    } else {
+      w.translation.setZero();
+    }
+    if (tg.pelvis.lateral_rotation_deg) {
+      const Eigen::Vector3d d = placed.landmark("pelvis.iliac_crest_left")->position - placed.landmark("pelvis.iliac_crest_right")->position;
+      const double now = std::atan2(d.y(), d.x()) / kDeg;
+      target.R = exp_so3(Eigen::Vector3d(0.0, 0.0, (*tg.pelvis.lateral_rotation_deg - now) * kDeg));
+    } else {
+      w.rotation.setZero();
+    }
+    model.targets().add("pelvis", f, target, TargetWeights{w.translation, w.rotation});
+  }
+
+  // ---- Solve (section 3.4) ---------------------------------------------------------------
+  NewtonOptions solver = params.solver;
+  solver.on_iteration = settings.on_iteration;
+  r.solution = model.rest();
+  if (settings.on_phase) {
+    settings.on_phase("solving " + std::to_string(r.solution.layout().size()) + " unknowns" +
+                      (model.tissue() ? " (" + std::to_string(model.tissue()->elasticity().num_elements()) + " tetrahedra)"
+                                      : " (no soft tissue)"));
+  }
+  r.report = newton_solve(model.energies(), r.solution, solver);
+
+  // ---- Metrics ---------------------------------------------------------------------------
+  t0 = Clock::now();
+  r.moved = moved_template(placed, r.solution);
+  std::map<std::string, const TriangleMesh*> surfaces;
+  for (const TemplateBone& b : r.moved.bones) surfaces[b.name] = &b.surface;
+  r.metrics = measure(r.moved.landmarks, surfaces);
+  for (int i = 0; i < model.targets().size(); ++i) {
+    const Vector6d res = model.targets().residual(r.solution, i);
+    const TargetWeights w = model.targets().weights(i);
+    r.residuals.push_back({model.targets().element(i).name, res.head<3>().norm() / kM, res.tail<3>().norm() / kDeg, w.translation,
+                           w.rotation});
+  }
+  for (const auto& [name, measured] : c.measurements) {
+    if (const std::optional<double> v = r.metrics.value(name)) r.comparison.push_back({name, *v, measured});
+  }
+  r.metrics_s = since(t0);
+  return r;
+}
+
+}  // namespace torsomorph

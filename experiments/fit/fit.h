@@ -1,0 +1,90 @@
+#pragma once
+/// @file
+/// The fit (paper sections 2.3 to 3.4): a template torso morphed onto a patient's annotated
+/// spine, as a library call: case, template and parameters in, typed results out, no files
+/// touched. experiments/output/fit_output.h writes a result folder from it, and
+/// experiments/cli/fit_command.h is the `torsomorph fit` command built from the two.
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "anatomy/torso_template.h"
+#include "core/configuration.h"
+#include "coupling/newton_solver.h"
+#include "experiments/case/case_file.h"
+#include "experiments/case/targets.h"
+#include "experiments/fit/fit_params.h"
+#include "experiments/fit/torso_model.h"
+#include "experiments/metrics/metrics.h"
+
+namespace torsomorph {
+
+/// How one fit runs, beyond its parameters.
+struct FitSettings {
+  bool soft_tissue = true;  ///< false: bones and joints only (costal cartilage as joints)
+  /// Progress: a phase ("solving N unknowns ...") and each Newton iterate; both optional.
+  std::function<void(const std::string&)> on_phase;
+  std::function<void(const NewtonIteration&)> on_iteration;
+};
+
+/// The residual of one target spring at the solution, with its weights (Eq. 1).
+struct TargetResidual {
+  std::string name;                  ///< vertebra level or "pelvis"
+  double translation_error_mm = 0.0;
+  double rotation_error_deg = 0.0;
+  Eigen::Vector3d translation_weight = Eigen::Vector3d::Zero();  ///< [N/m], local axes
+  Eigen::Vector3d rotation_weight = Eigen::Vector3d::Zero();     ///< [N m/rad], local axes
+};
+
+/// The global scale of section 3.1 and the placement of the scaled template.
+struct FitScales {
+  double transversal = 1.0, longitudinal = 1.0, sagittal = 1.0;
+  Eigen::Vector3d placement_offset_mm = Eigen::Vector3d::Zero();
+  std::string placed_by;  ///< the vertebra put on its target ("L5" unless it is not annotated)
+};
+
+/// A metric of the case's `measurements` beside the model's value.
+struct MetricComparison {
+  std::string name;
+  double model = 0.0, measured = 0.0;
+  double error() const { return model - measured; }
+};
+
+struct FitResult {
+  CaseFile input;               ///< the case as read (its path locates its radiographs)
+  Targets targets;              ///< what the case asks for (positions, tilts, curves, rotations)
+  FitParams params;
+  FitScales scales;
+  TorsoTemplate placed;         ///< the scaled, placed template: the rest state [mm]
+  TorsoTemplate moved;          ///< bones and landmarks where the fit put them [mm]; no tissue
+  std::unique_ptr<TorsoModel> model;  ///< the mechanics: joints, target springs, tissue
+  Configuration solution;       ///< bone poses [m] and free tissue nodes [m]
+  NewtonReport report;
+  Metrics metrics;              ///< of the fitted model
+  std::vector<MetricComparison> comparison;  ///< with the case's measurements, by name
+  std::vector<TargetResidual> residuals;
+  std::vector<std::string> assumptions, warnings;
+  double model_s = 0.0, metrics_s = 0.0;  ///< time to build the model and to measure [s]
+
+  bool converged() const { return report.converged; }
+  /// Pose of a bone at the solution, translation in mm; throws for an unknown bone.
+  Pose bone_pose_mm(const std::string& bone) const;
+};
+
+/// Checks that a template holds what the fit of `c` reads, by name: T1..L5 (kind vertebra)
+/// with centre and endplates, the pelvis with S1 and iliac crests, the ribs of the case's
+/// rib-cage width level, soft tissue when `soft_tissue`, and only the materials the
+/// parameters set (soft_tissue, costal_cartilage). InputError naming `file` otherwise.
+void check_template_for_fit(const TorsoTemplate& t, const CaseFile& c, bool soft_tissue, const std::string& file);
+
+/// The fit of a case: targets, global scale and placement, the model, the solve, the
+/// metrics. Reads and writes no files; a solve that does not converge is reported in the
+/// result, not thrown. `tpl` is the unscaled template (built in or read), reusable across
+/// fits; its materials are set from `params` by name.
+FitResult fit(const CaseFile& c, const TorsoTemplate& tpl, const FitParams& params, const FitSettings& settings = {});
+
+}  // namespace torsomorph

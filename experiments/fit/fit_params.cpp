@@ -1,0 +1,114 @@
+#include "experiments/fit/fit_params.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/errors.h"
+#include "core/input_file.h"
+#include "core/json_reader.h"
+
+namespace torsomorph {
+
+using nlohmann::json;
+
+namespace {
+
+json row(const WeightRow& r) {
+  return {{"translation_N_per_m", {r.translation.x(), r.translation.y(), r.translation.z()}},
+          {"rotation_Nm_per_rad", {r.rotation.x(), r.rotation.y(), r.rotation.z()}}};
+}
+
+// Weights are numbers in [0, 1e15]; everything else through the shared reader.
+struct Reader : JsonReader {
+  using JsonReader::JsonReader;
+  Eigen::Vector3d weights(const json& j, const std::string& path) const {
+    const Eigen::Vector3d v = vector3(j, path);
+    for (int i = 0; i < 3; ++i) number(j[static_cast<size_t>(i)], index(path, static_cast<size_t>(i)), 0.0, 1e15);
+    return v;
+  }
+  void row(const json& j, const std::string& path, WeightRow& r) const {
+    only(j, path, {"translation_N_per_m", "rotation_Nm_per_rad"});
+    if (j.contains("translation_N_per_m")) r.translation = weights(j["translation_N_per_m"], path + ".translation_N_per_m");
+    if (j.contains("rotation_Nm_per_rad")) r.rotation = weights(j["rotation_Nm_per_rad"], path + ".rotation_Nm_per_rad");
+  }
+};
+
+}  // namespace
+
+json to_json(const FitParams& p) {
+  json j;
+  j["format"] = "torsomorph-params/1";
+  j["weights"] = {{"apex", row(p.apex)},
+                  {"apex_neighbour", row(p.apex_neighbour)},
+                  {"upper_thoracic", row(p.upper_thoracic)},
+                  {"other", row(p.other)},
+                  {"pelvis", row(p.pelvis)},
+                  {"apex_min_cobb_deg", p.apex_min_cobb_deg}};
+  j["joints"] = {{"stiffness_scale", p.joint_stiffness_scale}};
+  j["materials"] = {{"soft_tissue", {{"youngs_modulus_Pa", p.soft_tissue_youngs_modulus}, {"poisson_ratio", p.soft_tissue_poisson_ratio}}},
+                    {"costal_cartilage", {{"youngs_modulus_Pa", p.cartilage_youngs_modulus}, {"poisson_ratio", p.cartilage_poisson_ratio}}}};
+  j["solver"] = {{"max_iterations", p.solver.max_iterations},
+                 {"energy_tolerance", p.solver.energy_tolerance},
+                 {"step_tolerance", p.solver.step_tolerance},
+                 {"hessian", to_string(p.solver.hessian)}};
+  return j;
+}
+
+FitParams fit_params_from_json(const json& j, const std::string& file) {
+  const Reader rd(file);
+  FitParams p;
+  rd.only(j, "", {"format", "weights", "joints", "materials", "solver"});
+  if (j.contains("format") && j["format"] != "torsomorph-params/1") rd.fail("format", "must be \"torsomorph-params/1\"");
+  if (j.contains("weights")) {
+    const json& w = j["weights"];
+    rd.only(w, "weights", {"apex", "apex_neighbour", "upper_thoracic", "other", "pelvis", "apex_min_cobb_deg"});
+    if (w.contains("apex")) rd.row(w["apex"], "weights.apex", p.apex);
+    if (w.contains("apex_neighbour")) rd.row(w["apex_neighbour"], "weights.apex_neighbour", p.apex_neighbour);
+    if (w.contains("upper_thoracic")) rd.row(w["upper_thoracic"], "weights.upper_thoracic", p.upper_thoracic);
+    if (w.contains("other")) rd.row(w["other"], "weights.other", p.other);
+    if (w.contains("pelvis")) rd.row(w["pelvis"], "weights.pelvis", p.pelvis);
+    if (w.contains("apex_min_cobb_deg")) p.apex_min_cobb_deg = rd.number(w["apex_min_cobb_deg"], "weights.apex_min_cobb_deg", 0.0, 90.0);
+  }
+  if (j.contains("joints")) {
+    rd.only(j["joints"], "joints", {"stiffness_scale"});
+    if (j["joints"].contains("stiffness_scale")) {
+      p.joint_stiffness_scale = rd.number(j["joints"]["stiffness_scale"], "joints.stiffness_scale", 1e-6, 1e6);
+    }
+  }
+  if (j.contains("materials")) {
+    const json& m = j["materials"];
+    rd.only(m, "materials", {"soft_tissue", "costal_cartilage"});
+    auto material = [&](const char* key, double& E, double& nu) {
+      if (!m.contains(key)) return;
+      const std::string path = std::string("materials.") + key;
+      rd.only(m[key], path, {"youngs_modulus_Pa", "poisson_ratio"});
+      if (m[key].contains("youngs_modulus_Pa")) E = rd.number(m[key]["youngs_modulus_Pa"], path + ".youngs_modulus_Pa", 1e-3, 1e12);
+      if (m[key].contains("poisson_ratio")) nu = rd.number(m[key]["poisson_ratio"], path + ".poisson_ratio", -0.999, 0.4999);
+    };
+    material("soft_tissue", p.soft_tissue_youngs_modulus, p.soft_tissue_poisson_ratio);
+    material("costal_cartilage", p.cartilage_youngs_modulus, p.cartilage_poisson_ratio);
+  }
+  if (j.contains("solver")) {
+    const json& s = j["solver"];
+    rd.only(s, "solver", {"max_iterations", "energy_tolerance", "step_tolerance", "hessian"});
+    if (s.contains("max_iterations")) p.solver.max_iterations = static_cast<int>(rd.integer(s["max_iterations"], "solver.max_iterations", 0, 10000));
+    if (s.contains("energy_tolerance")) p.solver.energy_tolerance = rd.number(s["energy_tolerance"], "solver.energy_tolerance", 0.0, 1.0);
+    if (s.contains("step_tolerance")) p.solver.step_tolerance = rd.number(s["step_tolerance"], "solver.step_tolerance", 0.0, 1.0);
+    if (s.contains("hessian")) {
+      const std::string h = rd.text(s["hessian"], "solver.hessian");
+      if (h == "adaptive") p.solver.hessian = HessianMode::kAdaptive;
+      else if (h == "exact") p.solver.hessian = HessianMode::kExact;
+      else if (h == "projected") p.solver.hessian = HessianMode::kProjected;
+      else rd.fail("solver.hessian", "must be \"adaptive\", \"exact\" or \"projected\"");
+    }
+  }
+  return p;
+}
+
+FitParams read_fit_params(const std::filesystem::path& file) {
+  const std::string name = display_path(file);
+  return fit_params_from_json(JsonReader(name).parse(read_input_file(file, std::size_t{16} << 20)), name);
+}
+
+}  // namespace torsomorph

@@ -1,0 +1,50 @@
+#include "experiments/fit/torso_model.h"
+
+#include <stdexcept>
+
+namespace torsomorph {
+
+namespace {
+constexpr double kMetresPerMillimetre = 1e-3;
+Pose to_si(const Pose& X_mm) { return {X_mm.R, kMetresPerMillimetre * X_mm.t}; }
+}  // namespace
+
+TorsoModel::TorsoModel(const TorsoTemplate& tpl, const TorsoModelOptions& options) : tpl_(tpl) {
+  std::vector<Pose> bodies;
+  for (const TemplateBone& b : tpl_.bones) bodies.push_back(to_si(b.frame));
+  const bool with_tissue = options.soft_tissue && tpl_.tissue.mesh.num_tets() > 0;
+  if (with_tissue) {
+    TetMesh mesh = tpl_.tissue.mesh;
+    mesh.nodes *= kMetresPerMillimetre;
+    std::vector<Material> materials;
+    for (const TissueMaterial& m : tpl_.tissue.materials) materials.push_back({m.name, m.youngs_modulus, m.poisson_ratio});
+    std::vector<int> binding(tpl_.tissue.node_bone.begin(), tpl_.tissue.node_bone.end());
+    for (int& b : binding) {
+      if (b < 0) b = kFreeNode;
+    }
+    tissue_ = std::make_unique<EmbeddedTissue>(TetElasticity(mesh, materials), binding, bodies);
+    rest_ = Configuration(bodies, tissue_->free_rest_positions());
+  } else {
+    rest_ = Configuration(bodies, Eigen::Matrix3Xd(3, 0));
+  }
+  for (const TemplateJoint& j : tpl_.joints) {
+    if (j.replaces_tissue && with_tissue) continue;  // the cartilage is in the tissue mesh
+    const JointStiffness k{j.stiffness.head<3>(), j.stiffness.tail<3>()};
+    joints_.add_at_rest(j.name, rest_, bone(j.bone_a), bone(j.bone_b), to_si(j.frame), k.scaled(options.joint_stiffness_scale));
+  }
+}
+
+int TorsoModel::bone(const std::string& name) const {
+  const int b = tpl_.bone_index(name);
+  if (b < 0) throw std::invalid_argument("the template has no bone named '" + name + "'");
+  return b;
+}
+
+EnergyList TorsoModel::energies() const {
+  EnergyList e = {&joints_};
+  if (tissue_) e.push_back(tissue_.get());
+  if (targets_.size() > 0) e.push_back(&targets_);
+  return e;
+}
+
+}  // namespace torsomorph

@@ -1,0 +1,46 @@
+#pragma once
+/// @file
+/// The mechanical model of a template torso: bones as rigid bodies, the template's joints
+/// as compliant joints, and (optionally) the soft tissue embedded in the bones. SI units.
+
+#include <memory>
+#include <vector>
+
+#include "coupling/assembler.h"
+#include "coupling/embedded_tissue.h"
+#include "anatomy/torso_template.h"
+#include "multibody/compliant_joint.h"
+#include "multibody/target_spring.h"
+
+namespace torsomorph {
+
+struct TorsoModelOptions {
+  bool soft_tissue = true;          ///< false: bones and joints only; cartilage becomes joints
+  double joint_stiffness_scale = 1.0;
+};
+
+class TorsoModel {
+ public:
+  TorsoModel(const TorsoTemplate& tpl, const TorsoModelOptions& options = {});
+
+  const TorsoTemplate& template_data() const { return tpl_; }
+  /// Bone poses (and free tissue nodes) at rest [m].
+  const Configuration& rest() const { return rest_; }
+  const CompliantJoints& joints() const { return joints_; }
+  CompliantJoints& joints() { return joints_; }
+  TargetSprings& targets() { return targets_; }
+  const TargetSprings& targets() const { return targets_; }
+  const EmbeddedTissue* tissue() const { return tissue_.get(); }
+  int bone(const std::string& name) const;  ///< throws std::invalid_argument if absent
+  /// Joints, tissue (when on) and target springs.
+  EnergyList energies() const;
+
+ private:
+  TorsoTemplate tpl_;
+  Configuration rest_;
+  CompliantJoints joints_;
+  TargetSprings targets_;
+  std::unique_ptr<EmbeddedTissue> tissue_;
+};
+
+}  // namespace torsomorph

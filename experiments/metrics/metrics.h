@@ -1,0 +1,62 @@
+#pragma once
+/// @file
+/// Clinical metrics of a torso model (shared/spec/metrics.md), computed on the frontal
+/// (x, y) and sagittal (z, y) projections of its landmarks, in mm and degrees.
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/configuration.h"
+#include "experiments/metrics/metric_names.h"
+#include "anatomy/torso_template.h"
+
+namespace torsomorph {
+
+/// The template's landmarks carried by their bones to configuration q (bone poses in m;
+/// template and landmarks in mm; the template is the rest state of q's bodies).
+std::vector<Landmark> moved_landmarks(const TorsoTemplate& tpl, const Configuration& q);
+
+/// Frontal tilt atan2(n_x, n_y) and sagittal tilt atan2(n_z, n_y) of a normal made to point
+/// superiorly [deg].
+double frontal_tilt_deg(Eigen::Vector3d n);
+double sagittal_tilt_deg(Eigen::Vector3d n);
+
+/// Every spine and rib metric of metrics.md that the landmarks allow, under their
+/// metrics.md names, plus "curves" (ends, apex, Cobb, cobb_lower_endplate_deg). Metrics
+/// that cannot be computed are absent.
+nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks);
+
+/// The same plus the rib metrics that need the bone surfaces where the model put them
+/// (`bones`: name -> surface [mm]): RH_i_mm, RSD_7_12_mm, AVBR.
+nlohmann::json compute_metrics(const std::vector<Landmark>& landmarks, const std::map<std::string, const TriangleMesh*>& bones);
+
+/// A curve found on the model's frontal endplate tilts (metrics.md).
+struct MetricCurve {
+  std::string upper_end, lower_end, apex;
+  std::string convex_side;                        ///< "left", "right" or "none"
+  double cobb_deg = 0.0;                          ///< upper endplates of the end vertebrae
+  std::optional<double> cobb_lower_endplate_deg;  ///< lower endplate of the lower end vertebra
+  bool main_thoracic = false;                     ///< the curve of MT_Cobb_deg
+  bool thoracolumbar_lumbar = false;              ///< the curve of TLL_Cobb_deg
+};
+
+/// The clinical metrics of a model, typed: values keyed by their metrics.md names (only
+/// names for which is_metric_name holds; a metric that cannot be computed is absent).
+struct Metrics {
+  std::map<std::string, double> values;
+  std::vector<MetricCurve> curves;
+
+  std::optional<double> value(const std::string& name) const;
+};
+
+/// compute_metrics with the bone surfaces, as typed values.
+Metrics measure(const std::vector<Landmark>& landmarks, const std::map<std::string, const TriangleMesh*>& bones);
+/// The values as a flat JSON object and the curves as an array, as metrics.json writes them.
+nlohmann::json values_json(const Metrics& m);
+nlohmann::json curves_json(const Metrics& m);
+
+}  // namespace torsomorph

@@ -1,0 +1,225 @@
+#include "experiments/output/fit_output.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "anatomy/template_svg.h"
+#include "core/input_file.h"
+#include "core/svg.h"
+#include "coupling/newton_solver.h"
+#include "experiments/output/model_output.h"
+#include "experiments/output/solver_json.h"
+#include "meshing/vtk_io.h"
+
+namespace torsomorph {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kM = 1e-3;  // metres per millimetre
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::string fixed(double v, int d = 1) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", d, v);
+  return b;
+}
+
+std::string convex(int side) { return side > 0 ? "left" : (side < 0 ? "right" : "none"); }
+
+}  // namespace
+
+fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputDir& out) {
+  const auto t0 = Clock::now();
+  const TorsoModel& model = *r.model;
+  std::vector<std::string> assumptions = r.assumptions;
+  std::vector<TriangleMesh> rest_surfaces;
+  std::vector<Pose> rest_poses;
+  for (const TemplateBone& b : r.placed.bones) {
+    TriangleMesh m = b.surface;
+    m.vertices *= kM;
+    rest_surfaces.push_back(m);
+    rest_poses.push_back(Pose{b.frame.R, kM * b.frame.t});
+  }
+  PolyData bones = bones_polydata(rest_surfaces, rest_poses, r.solution);
+  write_vtp(out.file("bones.vtp"), bones);
+  std::vector<PvdEntry> pvd = {{"bones.vtp", 0.0, 0, "bones"}};
+  if (model.tissue()) {
+    write_vtu(out.file("tissue.vtu"), tissue_grid(*model.tissue(), r.solution));
+    pvd.push_back({"tissue.vtu", 0.0, 1, "tissue"});
+  }
+  {
+    // Targets: one line per spring from the fitted frame to its target, and both points.
+    PolyData d;
+    const int n = model.targets().size();
+    d.points.resize(3, 2 * n);
+    d.lines.resize(2, n);
+    Eigen::Matrix3Xd axis_y(3, 2 * n);
+    Eigen::VectorXd kind(2 * n), terr(n), rerr(n);
+    for (int i = 0; i < n; ++i) {
+      const auto& e = model.targets().element(i);
+      const Pose fitted = body_pose(r.solution, e.a.body) * e.a.X_BF;
+      const Pose target = e.b.X_BF;
+      d.points.col(2 * i) = target.t / kM;
+      d.points.col(2 * i + 1) = fitted.t / kM;
+      axis_y.col(2 * i) = target.R.col(1);
+      axis_y.col(2 * i + 1) = fitted.R.col(1);
+      kind(2 * i) = 0;
+      kind(2 * i + 1) = 1;
+      d.lines.col(i) = Eigen::Vector2i(2 * i, 2 * i + 1);
+      const Vector6d res = model.targets().residual(r.solution, i);
+      terr(i) = res.head<3>().norm() / kM;
+      rerr(i) = res.tail<3>().norm() / kDeg;
+    }
+    d.point_data = {DataField::scalar("fitted", kind, true), DataField::vectors("superior_axis", axis_y)};
+    d.cell_data = {DataField::scalar("translation_error_mm", terr), DataField::scalar("rotation_error_deg", rerr)};
+    write_vtp(out.file("targets.vtp"), d);
+    pvd.push_back({"targets.vtp", 0.0, 2, "targets"});
+  }
+  {
+    PolyData d;
+    const int n = model.joints().size();
+    d.points.resize(3, n);
+    d.vertex_cells = true;
+    Eigen::VectorXd energy(n), trans(n), rot(n);
+    for (int i = 0; i < n; ++i) {
+      d.points.col(i) = world_pose(r.solution, model.joints().element(i).a).t / kM;
+      energy(i) = model.joints().element_energy(r.solution, i);
+      const Vector6d res = model.joints().residual(r.solution, i);
+      trans(i) = res.head<3>().norm() / kM;
+      rot(i) = res.tail<3>().norm() / kDeg;
+    }
+    d.point_data = {DataField::scalar("energy_J", energy), DataField::scalar("translation_mm", trans),
+                    DataField::scalar("rotation_deg", rot)};
+    d.cell_data = {DataField::scalar("energy_J", energy)};
+    write_vtp(out.file("joints.vtp"), d);
+    pvd.push_back({"joints.vtp", 0.0, 3, "joints"});
+  }
+  write_pvd(out.file("model.pvd"), pvd);
+  out.write("convergence.csv", convergence_csv(r.report));
+
+  // Pictures: the fitted bones with the annotated centres (red) and target frames (green).
+  for (bool frontal : {true, false}) {
+    SvgCanvas svg;
+    svg.title(std::string(frontal ? "frontal" : "sagittal") + " view of the fit: bones, targets (green), annotated centres (red)" +
+              (r.report.converged ? "" : " - NOT CONVERGED"));
+    // The radiograph behind, when the case names one: pixel (u, v) lands on the model
+    // point the targets were built with.
+    const RadiographCalibration* cal = frontal ? &r.input.frontal : (r.input.sagittal ? &*r.input.sagittal : nullptr);
+    if (cal && !cal->image.empty()) {
+      const fs::path img = fs::absolute(r.input.path).parent_path() / cal->image;
+      int w = 0, h = 0;
+      if (image_size(img.string(), w, h)) {
+        const double s = cal->mm_per_px;
+        // Drawn x is +x (frontal) or -z (sagittal); the image's u axis maps to direction * x or * z.
+        const bool mirror = frontal ? cal->direction < 0 : cal->direction > 0;
+        const double top = frontal ? 0.0 : r.targets.sagittal_offset_mm;
+        svg.image(data_uri(img.string()), Eigen::Vector2d(mirror ? -w * s : 0.0, top), Eigen::Vector2d(w * s, h * s), mirror);
+      } else {
+        assumptions.push_back(std::string(frontal ? "frontal" : "sagittal") + " image " + display_path(img) +
+                              " is missing or not a PNG/JPEG: drawn without it");
+      }
+    }
+    draw_template(svg, r.moved, frontal);
+    for (const auto& [level, v] : r.targets.vertebrae) {
+      if (frontal ? !v.frontal : !v.sagittal) continue;
+      const Eigen::Vector2d c = svg_projection(v.position, frontal);
+      svg.circle(c, 2.0, "#d7191c");
+      const Eigen::Vector3d axis = v.R.col(frontal ? 0 : 2);
+      svg.polyline({svg_projection(v.position - 20.0 * axis, frontal), svg_projection(v.position + 20.0 * axis, frontal)}, "#1a9641", 1.0);
+    }
+    out.write(frontal ? "frontal.svg" : "sagittal.svg", svg.str(20.0, 2.0));
+  }
+
+  json targets_json = json::array();
+  for (const TargetResidual& t : r.residuals) {
+    targets_json.push_back({{"name", t.name},
+                            {"translation_error_mm", t.translation_error_mm},
+                            {"rotation_error_deg", t.rotation_error_deg},
+                            {"weights", {{"translation_N_per_m", {t.translation_weight.x(), t.translation_weight.y(), t.translation_weight.z()}},
+                                         {"rotation_Nm_per_rad", {t.rotation_weight.x(), t.rotation_weight.y(), t.rotation_weight.z()}}}}});
+  }
+  json curves = json::array();
+  for (const TargetCurve& c : r.targets.curves) {
+    curves.push_back({{"region", c.region}, {"upper_end", c.upper_end}, {"lower_end", c.lower_end}, {"apex", c.apex},
+                      {"neutral", {c.neutral_upper, c.neutral_lower}}, {"cobb_deg", c.cobb_deg},
+                      {"convex_side", convex(c.convex_side)},
+                      {"source", c.detected ? "detected" : "annotated"},
+                      {"apical_axial_rotation_deg", kApicalRotationPerCobb * c.cobb_deg * c.convex_side}});
+  }
+  json comparison = json::object();
+  for (const MetricComparison& m : r.comparison) {
+    comparison[m.name] = {{"model", m.model}, {"measured", m.measured}, {"error", m.error()}, {"abs_error", std::abs(m.error())}};
+  }
+  const json flat = values_json(r.metrics);
+  json out_json;
+  out_json["format"] = "torsomorph-fit/1";
+  out_json["case"] = {{"file", display_path(fs::absolute(r.input.path))}, {"id", r.input.id}};
+  out_json["metrics"] = flat;
+  out_json["model_curves"] = curves_json(r.metrics);
+  out_json["case_curves"] = curves;
+  out_json["comparison"] = comparison;
+  out_json["targets"] = targets_json;
+  out_json["scales"] = {{"transversal", r.scales.transversal}, {"longitudinal", r.scales.longitudinal}, {"sagittal", r.scales.sagittal},
+                        {"placement_offset_mm", {r.scales.placement_offset_mm.x(), r.scales.placement_offset_mm.y(), r.scales.placement_offset_mm.z()}},
+                        {"placed_by", r.scales.placed_by}};
+  out_json["sagittal_alignment"] = {{"offset_mm", r.targets.sagittal_offset_mm}, {"rms_mm", r.targets.sagittal_rms_mm}};
+  out_json["model"] = {{"soft_tissue", model.tissue() != nullptr},
+                       {"template", sources.template_description},
+                       {"bones", r.placed.bones.size()}, {"joints", model.joints().size()},
+                       {"tetrahedra", model.tissue() ? model.tissue()->elasticity().num_elements() : 0}};
+  out_json["warnings"] = r.warnings;
+  out_json["params"] = to_json(r.params);
+  out_json["solver"] = to_json(r.report);
+  const double output_s = since(t0);
+  // total: every phase of the fit (case reading and checks take milliseconds).
+  out_json["timing"] = {{"template_s", sources.template_s}, {"model_s", r.model_s}, {"solve_s", r.report.time_total},
+                        {"metrics_and_output_s", r.metrics_s + output_s},
+                        {"total_s", sources.template_s + r.model_s + r.report.time_total + r.metrics_s + output_s}};
+  out_json["assumptions"] = assumptions;
+  out.write("metrics.json", out_json.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
+
+  // r.report.md
+  std::ostringstream md;
+  md << "# torsomorph fit" << (r.input.id.empty() ? "" : " of " + r.input.id) << "\n\n";
+  md << (r.report.converged ? "Converged" : "**Did not converge**") << " (" << r.report.status << ") after " << r.report.iterations
+     << " Newton iterations in " << fixed(r.report.time_total, 2) << " s; "
+     << (r.model->tissue() ? std::to_string(r.model->tissue()->elasticity().num_elements()) + " tetrahedra of soft tissue" : "no soft tissue")
+     << ".\n\nScales: transversal " << fixed(r.scales.transversal, 3) << ", longitudinal and sagittal " << fixed(r.scales.longitudinal, 3) << ".\n\n";
+  if (!comparison.empty()) {
+    md << "| metric | model | measured | error |\n|---|---|---|---|\n";
+    for (auto it = comparison.begin(); it != comparison.end(); ++it) {
+      md << "| " << it.key() << " | " << fixed(it.value()["model"]) << " | " << fixed(it.value()["measured"]) << " | "
+         << fixed(it.value()["error"]) << " |\n";
+    }
+    md << "\n";
+  }
+  md << "## Model metrics\n\n| metric | value |\n|---|---|\n";
+  for (auto it = flat.begin(); it != flat.end(); ++it) {
+    if (it.value().is_number()) md << "| " << it.key() << " | " << fixed(it.value()) << " |\n";
+  }
+  md << "\n## Curves of the case\n\n";
+  for (const json& c : curves) {
+    md << "- " << c["region"].get<std::string>() << ": " << c["upper_end"].get<std::string>() << " to "
+       << c["lower_end"].get<std::string>() << ", apex " << c["apex"].get<std::string>() << ", Cobb " << fixed(c["cobb_deg"])
+       << " deg, convex " << c["convex_side"].get<std::string>() << " (" << c["source"].get<std::string>() << ")\n";
+  }
+  md << "\n## Assumptions\n\n";
+  for (const std::string& a : assumptions) md << "- " << a << "\n";
+  if (!r.warnings.empty()) {
+    md << "\n## Warnings\n\n";
+    for (const std::string& w : r.warnings) md << "- " << w << "\n";
+  }
+  out.write("report.md", md.str());
+
+  return out.commit(r.report.converged ? "" : kNotConvergedSuffix);
+}
+
+}  // namespace torsomorph

@@ -1,0 +1,158 @@
+#include "anatomy/template_generator.h"
+
+#include <cmath>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "meshing/surface_checks.h"
+#include "meshing/tetrahedralize.h"
+
+namespace torsomorph {
+namespace {
+
+// One generation shared by the tests of this file (about a second).
+const TorsoTemplate& default_template() {
+  static const TorsoTemplate tpl = generate_template(TemplateParameters{});
+  return tpl;
+}
+
+TEST(TemplateGenerator, HasTheBonesJointsAndLandmarksOfTheTorso) {
+  const TorsoTemplate& t = default_template();
+  std::set<std::string> names;
+  for (const TemplateBone& b : t.bones) names.insert(b.name);
+  EXPECT_EQ(t.bones.size(), 17u + 1u + 1u + 24u);
+  for (const std::string& v : template_vertebra_names()) EXPECT_TRUE(names.count(v)) << v;
+  for (int k = 1; k <= 12; ++k) {
+    EXPECT_TRUE(names.count("rib_L" + std::to_string(k)));
+    EXPECT_TRUE(names.count("rib_R" + std::to_string(k)));
+  }
+  EXPECT_TRUE(names.count("pelvis"));
+  EXPECT_TRUE(names.count("sternum"));
+  // 16 intervertebral + L5-pelvis + 24 costovertebral + 20 costal cartilage.
+  EXPECT_EQ(t.joints.size(), 16u + 1u + 24u + 20u);
+  for (const TemplateJoint& j : t.joints) {
+    EXPECT_GE(t.bone_index(j.bone_a), 0) << j.name;
+    EXPECT_GE(t.bone_index(j.bone_b), 0) << j.name;
+    EXPECT_GT(j.stiffness.minCoeff(), 0.0) << j.name;
+    EXPECT_FALSE(j.source.empty()) << j.name;
+  }
+  for (const std::string& v : template_vertebra_names()) {
+    for (const char* l : {".center", ".upper_endplate", ".lower_endplate", ".border_left", ".border_right"}) {
+      EXPECT_NE(t.landmark(v + l), nullptr) << v << l;
+    }
+    EXPECT_GT(t.landmark(v + ".upper_endplate")->width, 0.0);
+    EXPECT_NEAR(t.landmark(v + ".upper_endplate")->normal.norm(), 1.0, 1e-12);
+  }
+  for (int k = 1; k <= 12; ++k) {
+    for (const char* side : {"L", "R"}) {
+      EXPECT_NE(t.landmark("rib_" + std::string(side) + std::to_string(k) + ".head"), nullptr);
+      EXPECT_NE(t.landmark("rib_" + std::string(side) + std::to_string(k) + ".neck"), nullptr);
+    }
+  }
+  for (const char* l : {"sternum.notch", "pelvis.iliac_crest_left", "pelvis.iliac_crest_right", "pelvis.S1"}) {
+    EXPECT_NE(t.landmark(l), nullptr) << l;
+  }
+}
+
+TEST(TemplateGenerator, BonesAreClosedOutwardAndNeighboursDoNotOverlap) {
+  const TorsoTemplate& t = default_template();
+  for (const TemplateBone& b : t.bones) {
+    const MeshCheck c = check_closed_manifold(b.surface);
+    EXPECT_TRUE(c.ok()) << b.name << ": " << c.problem;
+    EXPECT_GT(signed_volume(b.surface), 0.0) << b.name;
+    EXPECT_FALSE(self_intersects(b.surface)) << b.name;
+  }
+  // Every pair of bones whose boxes meet (neighbours) stays apart, cartilage included.
+  std::vector<std::pair<std::string, const TriangleMesh*>> all;
+  for (const TemplateBone& b : t.bones) all.emplace_back(b.name, &b.surface);
+  for (const TissueRegion& r : t.tissue.regions) all.emplace_back(r.name, &r.surface);
+  for (size_t i = 0; i < all.size(); ++i) {
+    for (size_t j = i + 1; j < all.size(); ++j) {
+      if (!all[i].second->bounds().intersects(all[j].second->bounds())) continue;
+      EXPECT_FALSE(surfaces_intersect(*all[i].second, *all[j].second)) << all[i].first << " / " << all[j].first;
+    }
+  }
+}
+
+TEST(TemplateGenerator, IsLeftRightSymmetric) {
+  const TorsoTemplate& t = default_template();
+  for (int k = 1; k <= 12; ++k) {
+    const Landmark* l = t.landmark("rib_L" + std::to_string(k) + ".head");
+    const Landmark* r = t.landmark("rib_R" + std::to_string(k) + ".head");
+    EXPECT_NEAR(l->position.x(), -r->position.x(), 1e-9);
+    EXPECT_NEAR(l->position.y(), r->position.y(), 1e-9);
+    EXPECT_NEAR(l->position.z(), r->position.z(), 1e-9);
+    const TriangleMesh& ml = t.bones[static_cast<size_t>(t.bone_index("rib_L" + std::to_string(k)))].surface;
+    const TriangleMesh& mr = t.bones[static_cast<size_t>(t.bone_index("rib_R" + std::to_string(k)))].surface;
+    EXPECT_NEAR(signed_volume(ml), signed_volume(mr), 1e-6 * signed_volume(ml));
+  }
+  for (const std::string& v : template_vertebra_names()) EXPECT_NEAR(t.landmark(v + ".center")->position.x(), 0.0, 1e-9);
+  EXPECT_NEAR(t.landmark("pelvis.iliac_crest_left")->position.x(), -t.landmark("pelvis.iliac_crest_right")->position.x(), 1e-9);
+}
+
+TEST(TemplateGenerator, HealthySagittalProfileAndRequestedWidth) {
+  const TorsoTemplate& t = default_template();
+  // Sagittal tilt of an endplate from its superior-pointing normal (lower endplates store
+  // the outward, inferior normal).
+  auto sagittal_tilt = [&](const std::string& name) {
+    Eigen::Vector3d n = t.landmark(name)->normal;
+    if (n.y() < 0.0) n = -n;
+    return std::atan2(n.z(), n.y()) * 180.0 / 3.14159265358979;
+  };
+  // Kyphosis between the T1 upper and T12 lower endplates, lordosis L1 lower to L5 upper
+  // (metrics.md), within the adolescent ranges of Mac-Thiong et al. 2004.
+  const double tk = std::abs(sagittal_tilt("T1.upper_endplate") - sagittal_tilt("T12.lower_endplate"));
+  const double ll = std::abs(sagittal_tilt("L1.lower_endplate") - sagittal_tilt("L5.upper_endplate"));
+  EXPECT_GT(ll, 25.0);
+  EXPECT_LT(ll, 60.0);
+  EXPECT_GT(tk, 30.0);
+  EXPECT_LT(tk, 55.0);
+  // Rib-cage width at rib 6 as requested (outer).
+  double lo = 1e9, hi = -1e9;
+  for (const char* side : {"L", "R"}) {
+    const TriangleMesh& m = t.bones[static_cast<size_t>(t.bone_index(std::string("rib_") + side + "6"))].surface;
+    lo = std::min(lo, m.vertices.row(0).minCoeff());
+    hi = std::max(hi, m.vertices.row(0).maxCoeff());
+  }
+  EXPECT_NEAR(hi - lo, t.parameters.rib_cage_width_mm, 3.0);
+}
+
+TEST(TemplateGenerator, TissueMeshIsValidAndEveryBoneIsAnchoredInIt) {
+  const TorsoTemplate& t = default_template();
+  const TetMesh& m = t.tissue.mesh;
+  EXPECT_GT(m.num_tets(), 15000);
+  EXPECT_LT(m.num_tets(), 60000);
+  for (int e = 0; e < m.num_tets(); ++e) {
+    const Eigen::Vector3d x0 = m.nodes.col(m.tets(0, e));
+    const double v = (m.nodes.col(m.tets(1, e)) - x0).dot((m.nodes.col(m.tets(2, e)) - x0).cross(m.nodes.col(m.tets(3, e)) - x0));
+    ASSERT_GT(v, 0.0) << "element " << e;
+  }
+  const DihedralRange d = dihedral_angles(m);
+  std::printf("tissue: %d tetrahedra, dihedral angles %.2f to %.2f deg\n", m.num_tets(), d.min_deg, d.max_deg);
+  EXPECT_GT(d.min_deg, 3.0);
+  std::vector<int> per_bone(t.bones.size(), 0);
+  for (int b : t.tissue.node_bone) {
+    if (b >= 0) ++per_bone[static_cast<size_t>(b)];
+  }
+  for (size_t b = 0; b < t.bones.size(); ++b) EXPECT_GE(per_bone[b], 3) << t.bones[b].name << " is not held by the tissue";
+  int cartilage = 0;
+  for (int e = 0; e < m.num_tets(); ++e) cartilage += m.region(e) == 1;
+  EXPECT_GT(cartilage, 100);
+}
+
+TEST(TemplateGenerator, IsDeterministicAndRefusesBadParameters) {
+  TemplateParameters p;
+  p.resolution = "coarse";
+  const TorsoTemplate a = generate_template(p, false), b = generate_template(p, false);
+  ASSERT_EQ(a.bones.size(), b.bones.size());
+  for (size_t i = 0; i < a.bones.size(); ++i) EXPECT_EQ(a.bones[i].surface.vertices, b.bones[i].surface.vertices);
+  p.resolution = "ultra";
+  EXPECT_THROW(generate_template(p, false), std::invalid_argument);
+  p = TemplateParameters{};
+  p.rib_cage_width_mm = 20.0;
+  EXPECT_THROW(generate_template(p, false), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace torsomorph

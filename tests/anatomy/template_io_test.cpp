@@ -1,0 +1,175 @@
+#include "anatomy/template_io.h"
+
+#include <fstream>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "tests/template_fixture.h"
+#include <nlohmann/json.hpp>
+
+#include "core/errors.h"
+#include "anatomy/template_generator.h"
+#include "meshing/vtk_io.h"
+
+namespace torsomorph {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path written(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("torsomorph_template_io_" + name);
+  fs::remove_all(dir);
+  write_template(test::coarse_template(), dir);
+  return dir;
+}
+
+TEST(TemplateIo, WritesTheFolderAndReadsItBackExactly) {
+  const fs::path dir = written("roundtrip");
+  for (const char* f : {"template.json", "template.pvd", "tissue.vtu", "skin.vtp", "frontal.svg", "sagittal.svg", "bones/T7.vtp",
+                        "bones/rib_L6.vtp", "regions/cartilage_R3.vtp"}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+  const TorsoTemplate& a = test::coarse_template();
+  const TorsoTemplate b = read_template(dir);
+  ASSERT_EQ(a.bones.size(), b.bones.size());
+  for (size_t i = 0; i < a.bones.size(); ++i) {
+    EXPECT_EQ(a.bones[i].name, b.bones[i].name);
+    EXPECT_EQ(a.bones[i].surface.vertices, b.bones[i].surface.vertices) << a.bones[i].name;
+    EXPECT_EQ(a.bones[i].surface.triangles, b.bones[i].surface.triangles) << a.bones[i].name;
+    EXPECT_EQ(a.bones[i].frame.R, b.bones[i].frame.R);
+    EXPECT_EQ(a.bones[i].frame.t, b.bones[i].frame.t);
+    EXPECT_EQ(a.bones[i].anchors, b.bones[i].anchors);
+    EXPECT_EQ(a.bones[i].cores.size(), b.bones[i].cores.size());
+  }
+  ASSERT_EQ(a.joints.size(), b.joints.size());
+  for (size_t i = 0; i < a.joints.size(); ++i) {
+    EXPECT_EQ(a.joints[i].name, b.joints[i].name);
+    EXPECT_EQ(a.joints[i].stiffness, b.joints[i].stiffness);
+    EXPECT_EQ(a.joints[i].frame.R, b.joints[i].frame.R);
+    EXPECT_EQ(a.joints[i].frame.t, b.joints[i].frame.t);
+    EXPECT_EQ(a.joints[i].replaces_tissue, b.joints[i].replaces_tissue);
+  }
+  ASSERT_EQ(a.landmarks.size(), b.landmarks.size());
+  for (size_t i = 0; i < a.landmarks.size(); ++i) {
+    EXPECT_EQ(a.landmarks[i].position, b.landmarks[i].position) << a.landmarks[i].name;
+    EXPECT_EQ(a.landmarks[i].normal, b.landmarks[i].normal) << a.landmarks[i].name;
+  }
+  EXPECT_EQ(a.tissue.mesh.nodes, b.tissue.mesh.nodes);
+  EXPECT_EQ(a.tissue.mesh.tets, b.tissue.mesh.tets);
+  EXPECT_EQ(a.tissue.mesh.region, b.tissue.mesh.region);
+  EXPECT_EQ(a.tissue.node_bone, b.tissue.node_bone);
+  EXPECT_EQ(a.tissue.materials.size(), b.tissue.materials.size());
+  fs::remove_all(dir);
+}
+
+void expect_refused(const fs::path& dir, const std::string& message) {
+  try {
+    read_template(dir);
+    FAIL() << "accepted a template that should fail with: " << message;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+  }
+}
+
+nlohmann::json load(const fs::path& dir) {
+  std::ifstream in(dir / "template.json");
+  return nlohmann::json::parse(in);
+}
+void save(const fs::path& dir, const nlohmann::json& j) { std::ofstream(dir / "template.json") << j.dump(1); }
+
+TEST(TemplateIo, RefusesBrokenMeshesUnknownBonesAndMissingLandmarks) {
+  const fs::path dir = written("broken");
+  {
+    TriangleMesh m = test::coarse_template().bones[static_cast<size_t>(test::coarse_template().bone_index("T7"))].surface;
+    m.triangles.conservativeResize(3, m.num_triangles() - 1);
+    write_surface_vtp(dir / "bones/T7.vtp", m);
+    expect_refused(dir, "bones/T7.vtp: bones[6].surface: broken mesh: the surface is open");
+    write_surface_vtp(dir / "bones/T7.vtp", test::coarse_template().bones[static_cast<size_t>(test::coarse_template().bone_index("T7"))].surface);
+  }
+  nlohmann::json j = load(dir);
+  const nlohmann::json good = j;
+  j["joints"][3]["bones"][1] = "T99";
+  save(dir, j);
+  expect_refused(dir, "template.json: joints[3].bones[1]: names unknown bone 'T99'");
+  j = good;
+  for (size_t i = 0; i < j["landmarks"].size(); ++i) {
+    if (j["landmarks"][i]["name"] == "rib_L4.neck") {
+      j["landmarks"].erase(i);
+      break;
+    }
+  }
+  save(dir, j);
+  expect_refused(dir, "missing landmark 'rib_L4.neck'");
+  // Wrong types are input errors with their path, not library exceptions.
+  j = good;
+  j["landmarks"][2]["width_mm"] = "wide";
+  save(dir, j);
+  expect_refused(dir, "template.json: landmarks[2].width_mm: must be a number");
+  j = good;
+  j["bones"][0]["cores"] = {42};
+  save(dir, j);
+  expect_refused(dir, "template.json: bones[0].cores[0]: must be a string");
+  j = good;
+  j["joints"][0]["replaces_tissue"] = "yes";
+  save(dir, j);
+  expect_refused(dir, "template.json: joints[0].replaces_tissue: must be true or false");
+  j = good;
+  j["joints"] = {{"name", "x"}};
+  save(dir, j);
+  expect_refused(dir, "template.json: joints: must be an array");
+  j = good;
+  j["format"] = "something/2";
+  save(dir, j);
+  expect_refused(dir, "template.json: format: must be");
+  std::ofstream(dir / "template.json") << "{ not json";
+  expect_refused(dir, "is not valid JSON");
+  fs::remove_all(dir);
+  expect_refused(dir, "is not a template folder");
+}
+
+// A template.json read with its meshes from memory: the folder's meshes, one of them spoiled.
+class SpoiledFiles : public TemplateFiles {
+ public:
+  SpoiledFiles(fs::path dir, std::string spoiled) : dir_(std::move(dir)), spoiled_(std::move(spoiled)) {}
+  std::string name(const std::string& rel) const override { return rel; }
+  std::string problem(const std::string&) const override { return ""; }
+  TriangleMesh surface(const std::string& rel) const override {
+    TriangleMesh m = read_surface(dir_ / rel);
+    if (rel == spoiled_) m.vertices(1, 3) = std::numeric_limits<double>::quiet_NaN();
+    return m;
+  }
+  TetGrid tissue(const std::string& rel) const override {
+    TetGrid g = read_vtu(dir_ / rel);
+    if (rel == spoiled_) g.tets(2, 5) = -7;
+    return g;
+  }
+
+ private:
+  fs::path dir_;
+  std::string spoiled_;
+};
+
+std::string refusal(const fs::path& dir, const std::string& spoiled) {
+  std::ifstream in(dir / "template.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  try {
+    template_from_json(text, "template.json", SpoiledFiles(dir, spoiled));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TemplateIo, MeshesFromAnySourceAreCheckedForFinitePointsAndValidIndices) {
+  const fs::path dir = written("spoiled");
+  EXPECT_EQ(refusal(dir, ""), "");
+  EXPECT_NE(refusal(dir, "bones/T7.vtp").find("bones/T7.vtp: bones[6].surface: point 3 has coordinate nan"), std::string::npos)
+      << refusal(dir, "bones/T7.vtp");
+  EXPECT_NE(refusal(dir, "tissue.vtu").find("tissue.vtu: tissue.mesh: tetrahedron 5 names point -7"), std::string::npos)
+      << refusal(dir, "tissue.vtu");
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace torsomorph

@@ -1,0 +1,325 @@
+// End-to-end tests of `torsomorph fit` on the bundled examples.
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/errors.h"
+#include "experiments/fit/fit.h"
+#include "meshing/vtk_io.h"
+#include "tests/template_fixture.h"
+
+#include "tests/command.h"
+
+namespace torsomorph {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+using test::CommandResult;
+
+CommandResult run(const std::string& args) { return test::run_torsomorph(args); }
+
+fs::path example(const std::string& name) { return fs::path(TORSOMORPH_SOURCE_DIR) / "examples" / (name + ".json"); }
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("torsomorph_fit_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::remove_all(p.string() + ".not-converged");
+  return p;
+}
+
+// The fitted model reproduces the annotated spine: every measured metric within a few
+// degrees or millimetres.
+void expect_reproduces_measurements(const json& m) {
+  ASSERT_TRUE(m["solver"]["converged"].get<bool>());
+  ASSERT_FALSE(m["comparison"].empty());
+  for (auto it = m["comparison"].begin(); it != m["comparison"].end(); ++it) {
+    const double tol = 3.0;  // degrees or millimetres
+    EXPECT_LT(it.value()["abs_error"].get<double>(), tol) << it.key();
+  }
+}
+
+TEST(Fit, RightThoracicLeftLumbarWithSoftTissueReproducesTheSpineAndWritesReadableOutputs) {
+  const fs::path out = fresh("rtll");
+  const CommandResult r = run("fit " + example("rt_ll").string() + " --quiet --resolution coarse --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"model.pvd", "bones.vtp", "tissue.vtu", "targets.vtp", "joints.vtp", "metrics.json", "report.md",
+                        "frontal.svg", "sagittal.svg", "convergence.csv"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  const json m = read_json(out / "metrics.json");
+  expect_reproduces_measurements(m);
+  for (const char* k : {"MT_Cobb_deg", "TLL_Cobb_deg", "AVT_thorax_mm", "AVT_lumbar_mm", "TK_deg", "LL_deg", "PLR_deg", "RH_8_mm",
+                        "RSD_7_12_mm", "AVBR", "RVA_R6_deg", "RVAD_7_deg", "STNT_y_mm"}) {
+    EXPECT_TRUE(m["metrics"].contains(k)) << k;
+  }
+  EXPECT_TRUE(m["model"]["soft_tissue"].get<bool>());
+  int main_thoracic = 0;
+  for (const json& c : m["model_curves"]) main_thoracic += c["main_thoracic"].get<bool>();
+  EXPECT_EQ(main_thoracic, 1);
+  // A right thoracic curve: the apex moves towards the convex chest wall.
+  EXPECT_LT(m["metrics"]["AVBR"].get<double>(), 1.0);
+  const torsomorph::TetGrid t = torsomorph::read_vtu(out / "tissue.vtu");
+  EXPECT_EQ(t.tets.cols(), m["model"]["tetrahedra"].get<int>());
+  for (const char* f : {"region", "strain_energy_density", "J"}) EXPECT_NE(t.cell_field(f), nullptr) << f;
+  EXPECT_NE(t.point_field("displacement"), nullptr);
+  EXPECT_GT(t.cell_field("J")->values.minCoeff(), 0.0) << "no inverted tissue";
+  const torsomorph::PolyData b = torsomorph::read_vtp(out / "bones.vtp");
+  EXPECT_NE(b.cell_field("bone_id"), nullptr);
+  EXPECT_EQ(b.cell_field("bone_id")->values.maxCoeff(), 42.0);
+  const torsomorph::PolyData tg = torsomorph::read_vtp(out / "targets.vtp");
+  EXPECT_EQ(tg.lines.cols(), static_cast<int>(m["targets"].size()));
+  fs::remove_all(out);
+}
+
+TEST(Fit, MissingSagittalVerticesAndDetectedCurvesWithoutSoftTissue) {
+  const fs::path out = fresh("partial");
+  const CommandResult r = run("fit " + example("thoracic_partial").string() + " --quiet --no-soft-tissue --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json m = read_json(out / "metrics.json");
+  expect_reproduces_measurements(m);
+  EXPECT_FALSE(m["model"]["soft_tissue"].get<bool>());
+  EXPECT_FALSE(fs::exists(out / "tissue.vtu"));
+  bool detected = false;
+  for (const json& c : m["case_curves"]) detected = detected || c["source"] == "detected";
+  EXPECT_TRUE(detected);
+  std::string assumptions = m["assumptions"].dump();
+  EXPECT_NE(assumptions.find("T2: no sagittal annotation"), std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST(Fit, PartialSagittalCaseConvergesWithSoftTissueAtTheDefaultResolution) {
+  // Apex near-constraints whose flexion weight is zero (no sagittal annotation) once made
+  // the projected Hessian nearly singular; the Gauss-Newton stand-in keeps this quick.
+  const fs::path out = fresh("partial_tissue");
+  const CommandResult r = run("fit " + example("thoracic_partial").string() + " --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json m = read_json(out / "metrics.json");
+  expect_reproduces_measurements(m);
+  EXPECT_LE(m["solver"]["iterations"].get<int>(), 12);
+  fs::remove_all(out);
+}
+
+TEST(Fit, FrontalOnlyCaseTakesTheSagittalProfileFromTheTemplate) {
+  const fs::path out = fresh("frontal");
+  const CommandResult r = run("fit " + example("frontal_only").string() + " --quiet --resolution coarse --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json m = read_json(out / "metrics.json");
+  expect_reproduces_measurements(m);
+  EXPECT_NE(m["assumptions"].dump().find("no sagittal radiograph"), std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST(Fit, BundledExamplesAreWhatExampleCaseWrites) {
+  const fs::path dir = fresh("examples");
+  fs::create_directories(dir);
+  for (const char* kind : {"rt_ll", "thoracic_partial", "frontal_only"}) {
+    ASSERT_EQ(run(std::string("example-case ") + kind + " --force --out " + (dir / "x.json").string()).code, 0);
+    EXPECT_EQ(read_json(dir / "x.json"), read_json(example(kind))) << kind << ": regenerate with torsomorph example-case";
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Fit, UsesACustomTemplateFolder) {
+  const fs::path dir = fresh("custom_template");
+  ASSERT_EQ(run("template --quiet --resolution coarse --rib-cage-width 230 --out " + (dir / "tpl").string()).code, 0);
+  const CommandResult r = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
+                       (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json m = read_json(dir / "out/metrics.json");
+  EXPECT_NE(m["model"]["template"].get<std::string>().find("tpl"), std::string::npos);
+  expect_reproduces_measurements(m);
+  // A broken template folder is refused like a bad case.
+  fs::remove(dir / "tpl/bones/T3.vtp");
+  const CommandResult bad = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
+                         (dir / "out2").string());
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("T3.vtp"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "out2"));
+  fs::remove_all(dir);
+}
+
+TEST(Fit, DrawsOverTheRadiographTheCaseNames) {
+  // A 40 x 30 grey PNG.
+  static const unsigned char png[] = {137, 80, 78, 71, 13, 10, 26, 10, 0, 0, 0, 13, 73, 72, 68, 82, 0, 0, 0, 40, 0, 0, 0, 30, 8, 0, 0, 0, 0, 123, 182, 3, 1, 0, 0, 0, 24, 73, 68, 65, 84, 120, 156, 99, 104, 32, 18, 48, 140, 42, 28, 85, 56, 170, 112, 84, 225, 96, 86, 8, 0, 193, 61, 88, 31, 246, 220, 158, 113, 0, 0, 0, 0, 73, 69, 78, 68, 174, 66, 96, 130};
+  const fs::path dir = fresh("image");
+  fs::create_directories(dir);
+  std::ofstream(dir / "frontal.png", std::ios::binary).write(reinterpret_cast<const char*>(png), sizeof png);
+  json c = read_json(example("rt_ll"));
+  c["radiographs"]["frontal"]["image"] = "frontal.png";
+  c["radiographs"]["sagittal"]["image"] = "missing.jpg";
+  std::ofstream(dir / "case.json") << c.dump();
+  const CommandResult r = run("fit " + (dir / "case.json").string() + " --quiet --no-soft-tissue --out " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(dir / "out/frontal.svg");
+  std::stringstream svg;
+  svg << in.rdbuf();
+  EXPECT_NE(svg.str().find("<image href=\"data:image/png;base64,iVBOR"), std::string::npos);
+  EXPECT_NE(svg.str().find("width=\"12\" height=\"9\""), std::string::npos) << "40 x 30 px at 0.3 mm";
+  EXPECT_NE(read_json(dir / "out/metrics.json")["assumptions"].dump().find("missing.jpg"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// Real frontal landmarks (AASCE 2019): frontal-only cases made from the first radiographs,
+// curves up to 60 deg. The fit converges and its major curve matches the annotated one.
+TEST(Fit, RealAasceRadiographsAsFrontalOnlyCases) {
+  const fs::path csv = fs::path(TORSOMORPH_SHARED_DIR) / "data/aasce/training.csv";
+  if (!fs::exists(csv)) GTEST_SKIP() << csv << " is not available";
+  const char* names[] = {"T1", "T2", "T3", "T4", "T5", "T6", "T7", "T8", "T9", "T10", "T11", "T12", "L1", "L2", "L3", "L4", "L5"};
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  const fs::path dir = fresh("aasce");
+  fs::create_directories(dir);
+  for (int row = 0; row < 6 && std::getline(in, line); ++row) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    std::string cell;
+    for (int k = 0; std::getline(ss, cell, ','); ++k) {
+      if (k >= 6) v.push_back(std::stod(cell));
+    }
+    ASSERT_EQ(v.size(), 136u);
+    json c;
+    c["format"] = "torsomorph-case/1";
+    c["id"] = "aasce-" + std::to_string(row);
+    c["radiographs"]["frontal"] = {{"mm_per_px", 0.25}, {"patient_left", "image_right"}};
+    for (int i = 0; i < 17; ++i) {
+      const double* p = &v[static_cast<size_t>(8 * i)];
+      c["vertebrae"][names[i]]["frontal"] = {{"center", {0.25 * (p[0] + p[2] + p[4] + p[6]), 0.25 * (p[1] + p[3] + p[5] + p[7])}},
+                                             {"endplate", {{p[0], p[1]}, {p[2], p[3]}}}};
+    }
+    const fs::path file = dir / ("case" + std::to_string(row) + ".json");
+    std::ofstream(file) << c.dump();
+    const fs::path out = dir / ("out" + std::to_string(row));
+    const CommandResult r = run("fit " + file.string() + " --quiet --no-soft-tissue --out " + out.string());
+    ASSERT_EQ(r.code, 0) << "row " << row << ": " << r.output;
+    const json m = read_json(out / "metrics.json");
+    double case_major = 0.0, model_major = 0.0;
+    for (const json& cc : m["case_curves"]) case_major = std::max(case_major, cc["cobb_deg"].get<double>());
+    for (const json& mc : m["model_curves"]) model_major = std::max(model_major, mc["cobb_deg"].get<double>());
+    EXPECT_GT(case_major, 15.0) << "row " << row;
+    EXPECT_NEAR(model_major, case_major, 5.0) << "row " << row;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Fit, BadCasesExitTwoAndLeaveNothing) {
+  const fs::path dir = fresh("bad_cases");
+  fs::create_directories(dir);
+  json c = read_json(example("rt_ll"));
+  c["vertebrae"]["T7"]["frontal"]["endplate"][1] = c["vertebrae"]["T7"]["frontal"]["endplate"][0];
+  std::ofstream(dir / "case.json") << c.dump();
+  const fs::path out = dir / "out";
+  CommandResult r = run("fit " + (dir / "case.json").string() + " --quiet --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("vertebrae.T7.frontal.endplate[1]"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  r = run("fit " + (dir / "missing.json").string() + " --quiet --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  std::ofstream(dir / "params.json") << R"({"weights": {"apex": {"rotation_Nm_per_rad": [1, 2]}}})";
+  r = run("fit " + example("rt_ll").string() + " --quiet --params " + (dir / "params.json").string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("weights.apex.rotation_Nm_per_rad: must be three numbers"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+TEST(Fit, ASolveThatDoesNotConvergeExitsThreeUnderAnHonestName) {
+  const fs::path dir = fresh("nc");
+  fs::create_directories(dir);
+  std::ofstream(dir / "params.json") << R"({"solver": {"max_iterations": 1}})";
+  const fs::path out = dir / "out";
+  const CommandResult r = run("fit " + example("rt_ll").string() + " --quiet --no-soft-tissue --params " +
+                       (dir / "params.json").string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(fs::exists(out.string() + ".not-converged/metrics.json"));
+  fs::remove_all(dir);
+}
+
+TEST(Fit, ParamsPrintsTheFullDefaultThatFitAcceptsBack) {
+  const fs::path dir = fresh("params");
+  fs::create_directories(dir);
+  const CommandResult p = run("params");
+  ASSERT_EQ(p.code, 0);
+  std::ofstream(dir / "params.json") << p.output;
+  const json j = json::parse(p.output);
+  EXPECT_EQ(j["weights"]["apex"]["rotation_Nm_per_rad"][0].get<double>(), 1e12);
+  const CommandResult r = run("fit " + example("rt_ll").string() + " --quiet --no-soft-tissue --params " + (dir / "params.json").string() +
+                       " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  fs::remove_all(dir);
+}
+
+// The fit as a library call: one template, several cases, typed results, no files.
+TEST(Fit, IsALibraryCallWithTypedResultsOnOneReusedTemplate) {
+  const TorsoTemplate& tpl = test::coarse_template();
+  const std::vector<TissueMaterial> materials_before = tpl.tissue.materials;
+  FitSettings settings;
+  settings.soft_tissue = false;
+  int phases = 0;
+  settings.on_phase = [&](const std::string&) { ++phases; };
+  for (const char* name : {"rt_ll", "frontal_only"}) {
+    SCOPED_TRACE(name);
+    const FitResult r = fit(read_case(example(name)), tpl, FitParams{}, settings);
+    ASSERT_TRUE(r.converged()) << r.report.status;
+    ASSERT_FALSE(r.comparison.empty());
+    for (const MetricComparison& m : r.comparison) {
+      EXPECT_LT(std::abs(m.error()), 3.0) << m.name;
+      EXPECT_EQ(*r.metrics.value(m.name), m.model);
+    }
+    for (const auto& [key, value] : r.metrics.values) EXPECT_TRUE(is_metric_name(key)) << key;
+    EXPECT_FALSE(r.metrics.curves.empty());
+    EXPECT_FALSE(r.residuals.empty());
+    EXPECT_EQ(r.residuals.size(), static_cast<size_t>(r.model->targets().size()));
+    const Pose l5 = r.bone_pose_mm("L5");
+    EXPECT_TRUE(l5.t.allFinite());
+    // L5 is placed on its target (translation weights pull it there, within millimetres).
+    EXPECT_LT((l5.t - r.targets.vertebrae.at("L5").position).head<2>().norm(), 5.0);
+    EXPECT_EQ(r.moved.bones.size(), tpl.bones.size());
+  }
+  EXPECT_EQ(phases, 2);
+  // The template is not changed by the fits.
+  ASSERT_EQ(tpl.tissue.materials.size(), materials_before.size());
+  for (size_t i = 0; i < materials_before.size(); ++i) EXPECT_EQ(tpl.tissue.materials[i].youngs_modulus, materials_before[i].youngs_modulus);
+}
+
+// Materials are matched by name: the parameters set soft_tissue and costal_cartilage,
+// whatever their order; a template with another material is refused.
+TEST(Fit, SetsTemplateMaterialsByNameAndRefusesUnknownOnes) {
+  TorsoTemplate tpl = test::coarse_template();
+  std::swap(tpl.tissue.materials[0], tpl.tissue.materials[1]);
+  for (int e = 0; e < tpl.tissue.mesh.num_tets(); ++e) tpl.tissue.mesh.region(e) = 1 - tpl.tissue.mesh.region(e);
+  FitParams p;
+  p.soft_tissue_youngs_modulus = 12345.0;
+  p.solver.max_iterations = 0;
+  const FitResult r = fit(read_case(example("rt_ll")), tpl, p);
+  const TissueMaterial& soft = r.placed.tissue.materials[1];
+  EXPECT_EQ(soft.name, "soft_tissue");
+  EXPECT_EQ(soft.youngs_modulus, 12345.0);
+  EXPECT_EQ(r.placed.tissue.materials[0].youngs_modulus, p.cartilage_youngs_modulus);
+  tpl.tissue.materials[0].name = "lung";
+  try {
+    fit(read_case(example("rt_ll")), tpl, p);
+    FAIL() << "a template with an unknown material was fitted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.location(), "materials[0].name");
+  }
+}
+
+}  // namespace
+}  // namespace torsomorph
