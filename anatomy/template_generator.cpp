@@ -9,6 +9,7 @@
 #include "core/so3.h"
 #include "meshing/alpha_wrap.h"
 #include "meshing/primitives.h"
+#include "anatomy/literature.h"
 #include "anatomy/rib_shape.h"
 #include "meshing/surface_checks.h"
 #include "meshing/sweep.h"
@@ -138,11 +139,6 @@ Landmark landmark(std::string name, std::string bone, const Vector3d& p, const V
   return l;
 }
 
-Vector6d stacked(const Vector3d& t, const Vector3d& r) {
-  Vector6d k;
-  k << t, r;
-  return k;
-}
 
 }  // namespace
 
@@ -390,10 +386,7 @@ void build_rib_cage(TorsoTemplate& tpl, const TemplateParameters& params, const 
       tpl.landmarks.push_back(landmark(bone.name + ".neck", bone.name, r.neck));
       tpl.bones.push_back(std::move(bone));
       // One 6D joint per rib to its vertebra for the costovertebral and costotransverse
-      // joints together: translation 2e4 N/m (costovertebral, Lebschy et al. 2024: 28 N for
-      // 1.1 to 1.6 mm); rotation 0.9 N m/rad for the costovertebral joint alone (Lebschy et
-      // al. 2024: 0.1 N m for 13.2 deg), five times that where the costotransverse joint
-      // adds its ligaments (ribs 1 to 10; an estimate).
+      // joints together (literature::costovertebral).
       TemplateJoint j;
       j.name = names[static_cast<size_t>(k - 1)] + "-rib_" + tag + std::to_string(k);
       j.kind = "costovertebral";
@@ -401,10 +394,8 @@ void build_rib_cage(TorsoTemplate& tpl, const TemplateParameters& params, const 
       j.bone_b = "rib_" + tag + std::to_string(k);
       j.frame.R = frame[static_cast<size_t>(k - 1)].R;
       j.frame.t = r.head;
-      const double rot = k <= 10 ? 4.5 : 0.9;
-      j.stiffness = stacked(Vector3d::Constant(2e4), Vector3d::Constant(rot));
-      j.source = k <= 10 ? "Lebschy et al. 2024 (costovertebral), x5 in rotation for the costotransverse joint (estimate)"
-                         : "Lebschy et al. 2024 (costovertebral; no costotransverse joint on ribs 11, 12)";
+      j.stiffness = literature::costovertebral(k).stacked();
+      j.source = literature::costovertebral_source(k);
       tpl.joints.push_back(j);
     }
   }
@@ -500,7 +491,8 @@ void build_rib_cage(TorsoTemplate& tpl, const TemplateParameters& params, const 
       j.bone_a = "rib_" + tag + std::to_string(k);
       j.bone_b = other;
       j.frame = frame_along(0.5 * (c.centre.front() + c.centre.back()), c.centre.back() - c.centre.front(), r.plane_z);
-      j.stiffness = bar_stiffness(15e6, 0.4, 4.0e-3 * s, 3.0e-3 * s, std::max(c.length, 10.0) * 1e-3);
+      j.stiffness = bar_stiffness(literature::kCartilageYoungsModulus, literature::kCartilagePoissonRatio, 4.0e-3 * s, 3.0e-3 * s,
+                                  std::max(c.length, 10.0) * 1e-3);
       j.replaces_tissue = true;
       j.source = "elastic bar of costal cartilage (E 15 MPa, nu 0.4; docs/materials.md), used without soft tissue";
       tpl.joints.push_back(j);
@@ -560,7 +552,8 @@ void build_tissue(TorsoTemplate& tpl, const TemplateParameters& params, const Re
   const VolumeMesh vm = tetrahedralize(in, opt);
   TemplateTissue& tissue = tpl.tissue;
   tissue.mesh = vm.mesh;
-  tissue.materials = {{"soft_tissue", 20e3, 0.45}, {"costal_cartilage", 15e6, 0.40}};
+  tissue.materials = {{"soft_tissue", literature::kSoftTissueYoungsModulus, literature::kSoftTissuePoissonRatio},
+                      {"costal_cartilage", literature::kCartilageYoungsModulus, literature::kCartilagePoissonRatio}};
   const int nn = tissue.mesh.num_nodes();
   tissue.node_bone.assign(static_cast<size_t>(nn), -1);
   for (int n = 0; n < nn; ++n) {
@@ -734,9 +727,8 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
     j.frame.t = 0.5 * (lower_a + upper_b);
     j.frame.R = A.R * exp_so3(0.5 * log_so3(A.R.transpose() * B.R));
     const bool lumbar = i + 1 >= 12;
-    j.stiffness = lumbar ? stacked(Vector3d(245e3, 1720e3, 245e3), Vector3d(143.0, 498.0, 149.0))
-                         : stacked(Vector3d(262e3, 1720e3, 262e3), Vector3d(154.0, 137.0, 154.0));
-    j.source = lumbar ? "Koutras et al. 2022, Table 2, lumbar segment" : "Koutras et al. 2022, Table 2, thoracic segment";
+    j.stiffness = (lumbar ? literature::lumbar_intervertebral() : literature::thoracic_intervertebral()).stacked();
+    j.source = lumbar ? literature::kLumbarIntervertebralSource : literature::kThoracicIntervertebralSource;
     tpl.joints.push_back(j);
   }
 
@@ -825,8 +817,8 @@ TorsoTemplate generate_template(const TemplateParameters& params, bool with_tiss
     const Vector3d lower_l5 = L5.apply(Vector3d(0.0, -0.5 * v5.height, 0.0));
     j.frame.t = 0.5 * (lower_l5 + s1);
     j.frame.R = L5.R * exp_so3(0.5 * log_so3(L5.R.transpose() * Rs));
-    j.stiffness = stacked(Vector3d(245e3, 1720e3, 245e3), Vector3d(126.0, 481.0, 132.0));
-    j.source = "translation: Koutras et al. 2022 Table 2 lumbar; rotation: Schmidt et al. 1998 (L5-S1)";
+    j.stiffness = literature::lumbosacral().stacked();
+    j.source = literature::kLumbosacralSource;
     tpl.joints.push_back(j);
   }
 

@@ -10,14 +10,6 @@ Vector6d JointStiffness::stacked() const {
   return k;
 }
 
-JointStiffness JointStiffness::thoracic() {
-  return {Eigen::Vector3d(262e3, 1720e3, 262e3), Eigen::Vector3d(154.0, 137.0, 154.0)};
-}
-
-JointStiffness JointStiffness::lumbar() {
-  return {Eigen::Vector3d(245e3, 1720e3, 245e3), Eigen::Vector3d(143.0, 498.0, 149.0)};
-}
-
 JointStiffness JointStiffness::scaled(double s) const { return {s * translation, s * rotation}; }
 
 int CompliantJoints::add(std::string name, const Frame& a, const Frame& b, const JointStiffness& k) {

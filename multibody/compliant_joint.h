@@ -17,10 +17,6 @@ struct JointStiffness {
   Eigen::Vector3d rotation;     ///< [N m/rad]
 
   Vector6d stacked() const;
-  /// Koutras et al. 2022, Table 2, thoracic segment: 262, 1720, 262 kN/m; 154, 137, 154 N m/rad.
-  static JointStiffness thoracic();
-  /// Koutras et al. 2022, Table 2, lumbar segment: 245, 1720, 245 kN/m; 143, 498, 149 N m/rad.
-  static JointStiffness lumbar();
   /// Every component multiplied by s (stiffness sweeps).
   JointStiffness scaled(double s) const;
 };

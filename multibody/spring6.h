@@ -9,8 +9,10 @@
 /// and the energy is E = 1/2 (d^T diag(k_t) d + theta^T diag(k_r) theta).
 /// Derivatives are taken with respect to the body increments (u1, w1, u2, w2) of
 /// Configuration::retract: t_i <- t_i + u_i, R_i <- R_i exp([w_i]x).
-/// The Hessian is exact, including the terms from the second derivatives of the rotations
-/// and of the log map (so it may be indefinite away from rest).
+/// kHessian is the exact Hessian, including the terms from the second derivatives of the
+/// rotations and of the log map (so it may be indefinite away from rest); kGaussNewton is
+/// J^T K J of the residual, the positive semi-definite matrix the solver's projected mode
+/// uses (Spring6Energy::add_hessian).
 
 #include "core/types.h"
 

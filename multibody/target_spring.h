@@ -18,8 +18,9 @@ struct TargetWeights {
 /// E_fitting = sum_i dtheta_i^T diag(k_theta,i) dtheta_i + dx_i^T diag(k_x,i) dx_i with
 /// dtheta_i = AxisAngle(R_i^T R*_i) and dx_i = R_i^T (x_i - x*_i): exactly the paper's
 /// Eq. 1 (no factor 1/2, so a weight w acts as a spring of stiffness 2w).
-/// Weights up to about 1e12 act as near-constraints: the Hessian stays exact and the
-/// solver's convergence test is affine invariant, so they do not wreck the solve.
+/// Weights up to about 1e12 act as near-constraints: the projected Hessian is the
+/// Gauss-Newton J^T K J (eigen-clamping the exact one left a near-singular direction), and
+/// the solver's convergence test is affine invariant, so they do not wreck the solve.
 class TargetSprings final : public Spring6Energy {
  public:
   std::string name() const override { return "targets"; }

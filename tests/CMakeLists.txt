@@ -17,7 +17,7 @@ torsomorph_test(meshing_tests
   SOURCES meshing/tetrahedralize_test.cpp meshing/triangle_mesh_test.cpp meshing/vtk_io_test.cpp
   DEPS torsomorph::meshing)
 torsomorph_test(anatomy_tests
-  SOURCES anatomy/template_generator_test.cpp anatomy/template_io_test.cpp
+  SOURCES anatomy/literature_test.cpp anatomy/template_generator_test.cpp anatomy/template_io_test.cpp
   DEPS torsomorph::anatomy)
 torsomorph_test(fixtures_tests
   SOURCES fixtures/soft_block_test.cpp fixtures/spine_chain_test.cpp

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "anatomy/literature.h"
 #include "coupling/newton_solver.h"
 
 namespace torsomorph {
@@ -37,10 +38,10 @@ struct FitParams {
   /// Curves below this Cobb angle get no apex weights [deg].
   double apex_min_cobb_deg = 10.0;
   double joint_stiffness_scale = 1.0;
-  double soft_tissue_youngs_modulus = 20e3;  ///< [Pa]
-  double soft_tissue_poisson_ratio = 0.45;
-  double cartilage_youngs_modulus = 15e6;    ///< [Pa]
-  double cartilage_poisson_ratio = 0.40;
+  double soft_tissue_youngs_modulus = literature::kSoftTissueYoungsModulus;  ///< [Pa]
+  double soft_tissue_poisson_ratio = literature::kSoftTissuePoissonRatio;
+  double cartilage_youngs_modulus = literature::kCartilageYoungsModulus;      ///< [Pa]
+  double cartilage_poisson_ratio = literature::kCartilagePoissonRatio;
   NewtonOptions solver;
 };
 

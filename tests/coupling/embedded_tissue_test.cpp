@@ -96,7 +96,7 @@ TEST(EmbeddedTissue, AssembledCoupledSystemMatchesFiniteDifferences) {
   CompliantJoints joints;
   Pose J = b.bones[0];
   J.t = 0.5 * (b.bones[0].t + b.bones[1].t);
-  joints.add_at_rest("j", b.rest, 0, 1, J, JointStiffness::thoracic().scaled(1e-3));
+  joints.add_at_rest("j", b.rest, 0, 1, J, JointStiffness{Eigen::Vector3d(262e3, 1720e3, 262e3), Eigen::Vector3d(154.0, 137.0, 154.0)}.scaled(1e-3));
   TargetSprings targets;
   Pose T = b.bones[1];
   T.t += Eigen::Vector3d(0.005, 0.0, -0.003);

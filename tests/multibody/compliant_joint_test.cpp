@@ -8,13 +8,16 @@
 namespace torsomorph {
 namespace {
 
+// An anisotropic stiffness of the magnitudes of the spine's joints [N/m, N m/rad].
+JointStiffness test_stiffness() { return {Eigen::Vector3d(262e3, 1720e3, 262e3), Eigen::Vector3d(154.0, 137.0, 154.0)}; }
+
 // Two bodies joined at rest, then moved apart by a seeded random motion.
 struct Pair {
   Configuration rest, moved;
   CompliantJoints joints;
 };
 
-Pair make_pair(std::uint64_t seed, double move_angle, const JointStiffness& k = JointStiffness::thoracic()) {
+Pair make_pair(std::uint64_t seed, double move_angle, const JointStiffness& k = test_stiffness()) {
   test::Random rnd(seed);
   Pair p;
   p.rest = Configuration({rnd.pose(), rnd.pose()}, Eigen::Matrix3Xd(3, 0));
@@ -81,20 +84,12 @@ TEST(CompliantJoint, ProjectedHessianIsPositiveSemiDefiniteAndExactOneIsNot) {
   EXPECT_TRUE(saw_indefinite) << "large motions should produce indefinite exact Hessians";
 }
 
-TEST(CompliantJoint, Table2DefaultsAreInSiUnits) {
-  const JointStiffness t = JointStiffness::thoracic(), l = JointStiffness::lumbar();
-  EXPECT_EQ(t.translation, Eigen::Vector3d(262e3, 1720e3, 262e3));
-  EXPECT_EQ(t.rotation, Eigen::Vector3d(154, 137, 154));
-  EXPECT_EQ(l.translation, Eigen::Vector3d(245e3, 1720e3, 245e3));
-  EXPECT_EQ(l.rotation, Eigen::Vector3d(143, 498, 149));
-}
-
 TEST(CompliantJoint, RejectsInvalidJoints) {
   CompliantJoints j;
-  EXPECT_THROW(j.add("self", Frame{0, {}}, Frame{0, {}}, JointStiffness::thoracic()), std::invalid_argument);
-  EXPECT_THROW(j.add("world", Frame{kWorld, {}}, Frame{kWorld, {}}, JointStiffness::thoracic()),
+  EXPECT_THROW(j.add("self", Frame{0, {}}, Frame{0, {}}, test_stiffness()), std::invalid_argument);
+  EXPECT_THROW(j.add("world", Frame{kWorld, {}}, Frame{kWorld, {}}, test_stiffness()),
                std::invalid_argument);
-  EXPECT_THROW(j.add("neg", Frame{0, {}}, Frame{1, {}}, JointStiffness::thoracic().scaled(-1.0)),
+  EXPECT_THROW(j.add("neg", Frame{0, {}}, Frame{1, {}}, test_stiffness().scaled(-1.0)),
                std::invalid_argument);
 }
 

@@ -1,0 +1,51 @@
+#include "anatomy/literature.h"
+
+#include <gtest/gtest.h>
+
+#include "anatomy/template_generator.h"
+#include "tests/template_fixture.h"
+
+namespace torsomorph {
+namespace {
+
+TEST(Literature, Table2IsInSiUnits) {
+  const JointStiffness t = literature::thoracic_intervertebral(), l = literature::lumbar_intervertebral();
+  EXPECT_EQ(t.translation, Eigen::Vector3d(262e3, 1720e3, 262e3));
+  EXPECT_EQ(t.rotation, Eigen::Vector3d(154, 137, 154));
+  EXPECT_EQ(l.translation, Eigen::Vector3d(245e3, 1720e3, 245e3));
+  EXPECT_EQ(l.rotation, Eigen::Vector3d(143, 498, 149));
+}
+
+// The template's joints take their stiffness from here, by kind and level.
+TEST(Literature, TheTemplateJointsUseTheseValues) {
+  const TorsoTemplate& t = test::coarse_template();
+  int checked = 0;
+  for (const TemplateJoint& j : t.joints) {
+    if (j.name == "T6-T7") {
+      EXPECT_EQ(j.stiffness, literature::thoracic_intervertebral().stacked());
+      ++checked;
+    }
+    if (j.name == "L2-L3") {
+      EXPECT_EQ(j.stiffness, literature::lumbar_intervertebral().stacked());
+      ++checked;
+    }
+    if (j.name == "L5-pelvis") {
+      EXPECT_EQ(j.stiffness, literature::lumbosacral().stacked());
+      ++checked;
+    }
+    if (j.name == "T7-rib_L7") {
+      EXPECT_EQ(j.stiffness, literature::costovertebral(7).stacked());
+      ++checked;
+    }
+    if (j.name == "T12-rib_R12") {
+      EXPECT_EQ(j.stiffness, literature::costovertebral(12).stacked());
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 5);
+  EXPECT_EQ(t.tissue.materials[0].youngs_modulus, literature::kSoftTissueYoungsModulus);
+  EXPECT_EQ(t.tissue.materials[1].youngs_modulus, literature::kCartilageYoungsModulus);
+}
+
+}  // namespace
+}  // namespace torsomorph
