@@ -1,4 +1,6 @@
 # One test executable per folder, files mirroring the sources: tests/<folder>/<name>_test.cpp.
+# The coarse template of tests/template_fixture.h is cached here, shared by the test processes.
+add_compile_definitions(TORSOMORPH_TEST_CACHE_DIR="${PROJECT_BINARY_DIR}/test-template-cache")
 torsomorph_test(core_tests
   SOURCES core/configuration_test.cpp core/finite_difference_test.cpp core/output_dir_test.cpp core/psd_test.cpp core/so3_test.cpp
           core/svg_test.cpp
@@ -17,7 +19,7 @@ torsomorph_test(meshing_tests
   SOURCES meshing/tetrahedralize_test.cpp meshing/triangle_mesh_test.cpp meshing/vtk_io_test.cpp
   DEPS torsomorph::meshing)
 torsomorph_test(anatomy_tests
-  SOURCES anatomy/literature_test.cpp anatomy/template_generator_test.cpp anatomy/template_io_test.cpp
+  SOURCES anatomy/literature_test.cpp anatomy/template_cache_test.cpp anatomy/template_generator_test.cpp anatomy/template_io_test.cpp
   DEPS torsomorph::anatomy)
 torsomorph_test(fixtures_tests
   SOURCES fixtures/soft_block_test.cpp fixtures/spine_chain_test.cpp

@@ -17,6 +17,7 @@
 #include "tests/fixtures/random_system.h"
 #include "tests/fixtures/soft_block.h"
 #include "experiments/fit/torso_model.h"
+#include "anatomy/template_cache.h"
 #include "anatomy/template_generator.h"
 #include "tests/fixtures/spine_chain.h"
 
@@ -77,6 +78,7 @@ void run_bench(const BenchOptions& options, std::ostream& out) {
     fo.case_file = options.fit_case;
     fo.out = dir;
     fo.quiet = true;
+    fo.template_cache = false;  // the whole fit, template generation included
     for (bool tissue : {true, false}) {
       fo.soft_tissue = tissue;
       const auto t0 = std::chrono::steady_clock::now();
@@ -127,7 +129,19 @@ void run_bench(const BenchOptions& options, std::ostream& out) {
         out << line;
         first = false;
       }
-      std::snprintf(line, sizeof line, "), mechanical model %.2f s\n", build);
+      // The same template through a private on-disk cache: built once, then read back.
+      std::string tmpl = (std::filesystem::temp_directory_path() / "torsomorph_bench_cache_XXXXXX").string();
+      if (!::mkdtemp(tmpl.data())) throw std::runtime_error("bench: cannot create a temporary folder in " + tmpl);
+      TemplateCacheOptions cache;
+      cache.folder = tmpl;
+      CacheOutcome built = CacheOutcome::kDisabled, second = CacheOutcome::kDisabled;
+      cached_template(p, true, cache, {}, &built);
+      const auto t2 = std::chrono::steady_clock::now();
+      cached_template(p, true, cache, {}, &second);
+      const double read = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+      std::filesystem::remove_all(tmpl);
+      std::snprintf(line, sizeof line, "), mechanical model %.2f s; from the cache %.2f s%s\n", build, read,
+                    built == CacheOutcome::kBuilt && second == CacheOutcome::kHit ? "" : " (cache not used)");
       out << line;
     }
     out.flush();

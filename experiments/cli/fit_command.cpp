@@ -3,7 +3,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "anatomy/template_generator.h"
+#include "anatomy/template_cache.h"
 #include "anatomy/template_io.h"
 #include "core/input_file.h"
 #include "experiments/case/case_file.h"
@@ -45,7 +45,9 @@ int run_fit(const FitOptions& o) {
   } else {
     TemplateParameters tp;
     tp.resolution = o.resolution;
-    base = generate_template(tp, o.soft_tissue, [&](const std::string& phase) { say("template: " + phase); });
+    TemplateCacheOptions cache;
+    cache.enabled = o.template_cache;
+    base = cached_template(tp, o.soft_tissue, cache, [&](const std::string& phase) { say("template: " + phase); });
     sources.template_description = "built-in " + o.resolution;
   }
   sources.template_s = since(t0);

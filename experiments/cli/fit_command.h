@@ -19,6 +19,7 @@ struct FitOptions {
   FitParams params;
   std::optional<std::filesystem::path> params_file;  ///< where `params` came from (never overwritten)
   bool quiet = false;
+  bool template_cache = true;  ///< the built-in template through the on-disk cache (anatomy/template_cache.h)
 };
 
 /// The `fit` command: reads the case, checks `out` (see OutputDir), generates or reads the

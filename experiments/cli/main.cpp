@@ -92,6 +92,8 @@ int main(int argc, char** argv) {
   fit_cmd->add_option("--params", fit_params, "JSON of weights, stiffness, materials and solver options (see 'torsomorph params')");
   fit_cmd->add_flag("--no-soft-tissue", no_tissue, "bones and joints only (costal cartilage as joints)");
   fit_cmd->add_flag("--quiet", fit.quiet, "no progress output");
+  bool no_cache = false;
+  fit_cmd->add_flag("--no-cache", no_cache, "generate the built-in template instead of reading it from the cache");
   CLI::App* params_cmd = app.add_subcommand("params", "Print the default fit parameters as JSON");
 
   std::string example_kind, example_out;
@@ -158,6 +160,7 @@ int main(int argc, char** argv) {
         fit.params_file = fit_params;
       }
       fit.soft_tissue = !no_tissue;
+      fit.template_cache = !no_cache;
       return torsomorph::run_fit(fit);
     }
     if (*example_cmd) {

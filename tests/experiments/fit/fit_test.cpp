@@ -321,5 +321,33 @@ TEST(Fit, SetsTemplateMaterialsByNameAndRefusesUnknownOnes) {
   }
 }
 
+// The built-in template is generated once and then read from the cache (XDG_CACHE_HOME),
+// with the same results; --no-cache generates it again.
+TEST(Fit, ASecondFitReadsTheBuiltInTemplateFromTheCache) {
+  const fs::path dir = fresh("cache");
+  const std::string saved = std::getenv("XDG_CACHE_HOME") ? std::getenv("XDG_CACHE_HOME") : "";
+  ::setenv("XDG_CACHE_HOME", (dir / "xdg").c_str(), 1);
+  const std::string fit = "fit " + example("frontal_only").string() + " --no-soft-tissue --resolution coarse --out ";
+  const CommandResult a = run(fit + (dir / "a").string());
+  const CommandResult b = run(fit + (dir / "b").string());
+  const CommandResult c = run(fit + (dir / "c").string() + " --no-cache");
+  ::setenv("XDG_CACHE_HOME", saved.c_str(), 1);
+  ASSERT_EQ(a.code, 0) << a.output;
+  ASSERT_EQ(b.code, 0) << b.output;
+  ASSERT_EQ(c.code, 0) << c.output;
+  EXPECT_NE(a.output.find("template: vertebrae"), std::string::npos) << a.output;
+  EXPECT_NE(b.output.find("template from the cache"), std::string::npos) << b.output;
+  EXPECT_EQ(b.output.find("template: vertebrae"), std::string::npos) << b.output;
+  EXPECT_NE(c.output.find("template: vertebrae"), std::string::npos) << c.output;
+  EXPECT_TRUE(fs::exists(dir / "xdg/torsomorph/templates"));
+  json ma = read_json(dir / "a/metrics.json"), mb = read_json(dir / "b/metrics.json");
+  for (json* m : {&ma, &mb}) {
+    m->erase("timing");
+    m->erase("solver");
+  }
+  EXPECT_EQ(ma, mb);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace torsomorph

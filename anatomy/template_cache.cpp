@@ -1,0 +1,129 @@
+#include "anatomy/template_cache.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "anatomy/template_io.h"
+#include "anatomy/template_source_hash.h"
+#include "core/errors.h"
+#include "core/output_dir.h"
+
+namespace torsomorph {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kKeyFile = "cache-key.txt";
+
+std::uint64_t fnv1a(std::uint64_t h, const std::string& bytes) {
+  for (const unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+constexpr std::uint64_t kFnvBasis = 1469598103934665603ull;
+
+std::string hex(std::uint64_t v) {
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
+  return b;
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A digest of every file of an entry but the key file and the result marker, in name order.
+std::string content_digest(const fs::path& dir) {
+  std::set<std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (rel != kKeyFile && rel != kResultMarker) files.insert(rel);
+  }
+  std::uint64_t h = kFnvBasis;
+  for (const std::string& rel : files) h = fnv1a(fnv1a(h, rel), read_all(dir / rel));
+  return hex(h) + " " + std::to_string(files.size());
+}
+
+std::string number(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+}  // namespace
+
+std::optional<fs::path> template_cache_folder(const TemplateCacheOptions& o) {
+  if (!o.enabled) return std::nullopt;
+  if (!o.folder.empty()) return o.folder;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x == '/') return fs::path(x) / "torsomorph" / "templates";
+  if (const char* h = std::getenv("HOME"); h && *h == '/') return fs::path(h) / ".cache" / "torsomorph" / "templates";
+  return std::nullopt;
+}
+
+std::string template_cache_key(const TemplateParameters& p, bool with_tissue) {
+  return "torsomorph " TORSOMORPH_VERSION "\nsources " TORSOMORPH_TEMPLATE_SOURCE_HASH "\nage_years " + number(p.age_years) +
+         "\nstature_mm " + number(p.stature_mm) + "\nrib_cage_width_mm " + number(p.rib_cage_width_mm) + "\nkyphosis_deg " +
+         number(p.kyphosis_deg) + "\nlordosis_deg " + number(p.lordosis_deg) + "\nresolution " + p.resolution +
+         "\nmax_tet_volume_mm3 " + number(p.max_tet_volume_mm3) + "\ntissue " + (with_tissue ? "yes" : "no") + "\n";
+}
+
+TorsoTemplate cached_template(const TemplateParameters& parameters, bool with_tissue, const TemplateCacheOptions& options,
+                              const ProgressCallback& progress, CacheOutcome* outcome) {
+  auto report = [&](CacheOutcome o) {
+    if (outcome) *outcome = o;
+  };
+  const std::optional<fs::path> folder = template_cache_folder(options);
+  if (!folder) {
+    report(CacheOutcome::kDisabled);
+    return generate_template(parameters, with_tissue, progress);
+  }
+  const std::string key = template_cache_key(parameters, with_tissue);
+  const fs::path entry = *folder / hex(fnv1a(kFnvBasis, key));
+  bool stale = false;
+  std::error_code ec;
+  if (fs::is_directory(entry, ec)) {
+    try {
+      const std::string stored = read_all(entry / kKeyFile);
+      if (stored == key + "content " + content_digest(entry) + "\n") {
+        TorsoTemplate t = read_template(entry);
+        if (progress) progress("template from the cache");
+        report(CacheOutcome::kHit);
+        return t;
+      }
+    } catch (const std::exception&) {  // unreadable, half-replaced or corrupt: rebuilt below
+    }
+    stale = true;
+  }
+  TorsoTemplate t = generate_template(parameters, with_tissue, progress);
+  try {
+    fs::create_directories(*folder);
+    OutputOptions o;
+    o.command = "template-cache";
+    o.option = "template cache";
+    // An entry that is not ours (no marker) is left alone and the template not cached.
+    OutputDir out(entry, o);
+    write_template(t, out);
+    out.write(kKeyFile, key + "content " + content_digest(out.file("")) + "\n");
+    out.commit();
+    report(stale ? CacheOutcome::kRebuilt : CacheOutcome::kBuilt);
+  } catch (const std::exception&) {
+    report(CacheOutcome::kDisabled);  // a cache that cannot be written is no reason to fail
+  }
+  return t;
+}
+
+}  // namespace torsomorph

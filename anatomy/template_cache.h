@@ -1,0 +1,41 @@
+#pragma once
+/// @file
+/// The built-in template cached on disk: generating it takes about a second (the alpha
+/// wrapping of the bones and TetGen), reading it back a fraction of that. One entry per
+/// parameter set, resolution and tissue switch, keyed also by the program version and a
+/// digest of the template's sources, under `$XDG_CACHE_HOME/torsomorph/templates/` (or
+/// `~/.cache/...`). An entry is a template folder with a key file holding the key and a
+/// digest of every file's bytes; an entry whose key or digest does not match, or that
+/// cannot be read (corrupt, half-replaced by a concurrent writer), is rebuilt, never
+/// trusted. Entries are written atomically (OutputDir).
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "anatomy/template_generator.h"
+
+namespace torsomorph {
+
+struct TemplateCacheOptions {
+  bool enabled = true;
+  /// Where the entries go; empty: $XDG_CACHE_HOME/torsomorph/templates, else
+  /// $HOME/.cache/torsomorph/templates; no cache when neither is set.
+  std::filesystem::path folder;
+};
+
+/// How the template of `cached_template` was obtained, for reports and tests.
+enum class CacheOutcome { kDisabled, kHit, kBuilt, kRebuilt };
+
+/// The folder of the cache given the options and the environment, or nullopt.
+std::optional<std::filesystem::path> template_cache_folder(const TemplateCacheOptions& options);
+
+/// The key of an entry: program version, source digest, every generator parameter.
+std::string template_cache_key(const TemplateParameters& parameters, bool with_tissue);
+
+/// generate_template through the cache. A cache that cannot be written (read-only home,
+/// full disk) is skipped: the template is generated and the outcome is kDisabled.
+TorsoTemplate cached_template(const TemplateParameters& parameters, bool with_tissue, const TemplateCacheOptions& options,
+                              const ProgressCallback& progress = {}, CacheOutcome* outcome = nullptr);
+
+}  // namespace torsomorph
