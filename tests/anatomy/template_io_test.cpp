@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "anatomy/template_generator.h"
 #include "meshing/vtk_io.h"
+#include "tests/scratch.h"
 
 namespace torsomorph {
 namespace {
@@ -18,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path written(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("torsomorph_template_io_" + name);
+  const fs::path dir = test::scratch("template_io_" + name);
   fs::remove_all(dir);
   write_template(test::coarse_template(), dir);
   return dir;

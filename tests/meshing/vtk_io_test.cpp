@@ -6,13 +6,14 @@
 #include <gtest/gtest.h>
 
 #include "meshing/primitives.h"
+#include "tests/scratch.h"
 
 namespace torsomorph {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path temp(const std::string& name) { return fs::temp_directory_path() / ("torsomorph_vtk_io_" + name); }
+fs::path temp(const std::string& name) { return test::scratch_name("vtk_io_" + name); }
 
 TEST(VtkIo, SurfaceRoundTripsThroughVtpWithData) {
   const TriangleMesh m = icosphere(Eigen::Vector3d(1, 2, 3), 10.0, 1);

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/command.h"
+#include "tests/scratch.h"
 
 namespace torsomorph {
 namespace {
@@ -23,7 +24,7 @@ using test::CommandResult;
 CommandResult run(const std::string& args) { return test::run_torsomorph(args); }
 
 TEST(Cli, DemoWritesAConvergedResult) {
-  const fs::path out = fs::temp_directory_path() / "torsomorph_cli_demo";
+  const fs::path out = test::scratch("cli_demo");
   fs::remove_all(out);
   const CommandResult r = run("demo --quiet --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
@@ -38,7 +39,7 @@ TEST(Cli, DemoWritesAConvergedResult) {
 }
 
 TEST(Cli, BadArgumentsExitTwoAndWriteNothing) {
-  const fs::path out = fs::temp_directory_path() / "torsomorph_cli_bad";
+  const fs::path out = test::scratch("cli_bad");
   fs::remove_all(out);
   const CommandResult r = run("demo --stiffness-scale -1 --out " + out.string());
   EXPECT_EQ(r.code, 2) << r.output;
@@ -47,7 +48,7 @@ TEST(Cli, BadArgumentsExitTwoAndWriteNothing) {
 }
 
 TEST(Cli, ASolveThatDoesNotConvergeExitsThreeAndSaysSoInTheFolderName) {
-  const fs::path out = fs::temp_directory_path() / "torsomorph_cli_nc";
+  const fs::path out = test::scratch("cli_nc");
   const fs::path nc = out.string() + ".not-converged";
   fs::remove_all(out);
   fs::remove_all(nc);
@@ -69,7 +70,7 @@ TEST(Cli, BenchPrintsPerPhaseTimings) {
 }
 
 TEST(Cli, TemplateWritesAFolderThatReadsBack) {
-  const fs::path out = fs::temp_directory_path() / "torsomorph_cli_template";
+  const fs::path out = test::scratch("cli_template");
   fs::remove_all(out);
   const CommandResult r = run("template --quiet --resolution coarse --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
