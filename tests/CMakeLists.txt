@@ -9,7 +9,7 @@ torsomorph_test(multibody_tests
   SOURCES multibody/spring6_test.cpp multibody/compliant_joint_test.cpp multibody/target_spring_test.cpp
   DEPS torsomorph::multibody)
 torsomorph_test(coupling_tests
-  SOURCES coupling/assembler_test.cpp coupling/embedded_tissue_test.cpp coupling/newton_solver_test.cpp
+  SOURCES coupling/assembler_test.cpp coupling/embedded_nodes_test.cpp coupling/embedded_tissue_test.cpp coupling/newton_solver_test.cpp
           coupling/sparse_cholesky_test.cpp
   DEPS torsomorph::coupling torsomorph::fixtures)
 torsomorph_test(fem_tests

@@ -72,6 +72,44 @@ TEST(EmbeddedTissue, GradientAndHessianMatchFiniteDifferencesThroughThePoseUpdat
   }
 }
 
+// Elements that span two bones (with and without free nodes) and elements of free nodes
+// only: the -x face of the block in bone 0, the -y face in bone 1, the rest free.
+TEST(EmbeddedTissue, DerivativesMatchForElementsOnTwoBonesAndOnFreeNodesOnly) {
+  test::Random rnd(102);
+  TetMesh mesh = box_grid(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(0.04), Eigen::Vector3i::Constant(3));
+  std::vector<int> binding(static_cast<size_t>(mesh.num_nodes()), kFreeNode);
+  for (int n = 0; n < mesh.num_nodes(); ++n) {
+    if (mesh.nodes(0, n) < 1e-9) binding[static_cast<size_t>(n)] = 0;
+    else if (mesh.nodes(1, n) < 1e-9) binding[static_cast<size_t>(n)] = 1;
+  }
+  int two_bones = 0, two_bones_and_free = 0, free_only = 0;
+  for (int e = 0; e < mesh.num_tets(); ++e) {
+    bool on[2] = {false, false};
+    int free = 0;
+    for (int a = 0; a < 4; ++a) {
+      const int b = binding[static_cast<size_t>(mesh.tets(a, e))];
+      if (b == kFreeNode) ++free;
+      else on[b] = true;
+    }
+    two_bones += on[0] && on[1];
+    two_bones_and_free += on[0] && on[1] && free > 0;
+    free_only += free == 4;
+  }
+  ASSERT_GT(two_bones, 0);
+  ASSERT_GT(two_bones_and_free, 0);
+  ASSERT_GT(free_only, 0);
+  const std::vector<Pose> bones = {Pose{rnd.rotation(), Eigen::Vector3d(-0.01, 0.02, 0.02)}, Pose{rnd.rotation(), Eigen::Vector3d(0.02, -0.01, 0.02)}};
+  const EmbeddedTissue tissue(TetElasticity(mesh, {Material::soft_tissue()}), binding, bones);
+  const Configuration rest(bones, tissue.free_rest_positions());
+  for (std::uint64_t seed = 103; seed < 105; ++seed) {
+    SCOPED_TRACE(seed);
+    test::Random r(seed);
+    const Configuration q = perturbed(rest, r, 0.05);
+    test::expect_derivatives_match(tissue, q, {.gradient = 1e-6, .hessian = 1e-5, .fd_step = 1e-7});
+    test::expect_projected_hessian_psd(tissue, q);
+  }
+}
+
 TEST(EmbeddedTissue, RestStateHasZeroEnergyAndGradient) {
   const Block b = make_block(97);
   EXPECT_LT(std::abs(b.tissue->value(b.rest)), 1e-14);
