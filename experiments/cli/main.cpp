@@ -5,21 +5,20 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
-#include <fstream>
 #include <iostream>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "anatomy/template_generator.h"
 #include "core/errors.h"
+#include "core/json_reader.h"
 #include "experiments/cli/bench.h"
 #include "experiments/cli/demo.h"
+#include "experiments/cli/example_case_command.h"
 #include "experiments/cli/fit_command.h"
-#include "core/json_reader.h"
-#include "core/output_dir.h"
-#include "experiments/studies/synthetic_case.h"
-#include "anatomy/template_io.h"
-#include "anatomy/template_generator.h"
+#include "experiments/cli/params_command.h"
+#include "experiments/cli/template_command.h"
 
 namespace {
 
@@ -163,33 +162,9 @@ int main(int argc, char** argv) {
       fit.template_cache = !no_cache;
       return torsomorph::run_fit(fit);
     }
-    if (*example_cmd) {
-      // The destination is checked before the template is generated.
-      torsomorph::check_output_file(example_out, example_force);
-      const torsomorph::TorsoTemplate tpl = torsomorph::generate_template(torsomorph::TemplateParameters{}, false);
-      torsomorph::write_file_atomically(example_out, torsomorph::synthetic_case(tpl, torsomorph::example_spec(example_kind)).dump(1) + "\n",
-                                        true);
-      return 0;
-    }
-    if (*params_cmd) {
-      std::printf("%s\n", torsomorph::to_json(torsomorph::FitParams{}).dump(2).c_str());
-      return 0;
-    }
-    if (*template_cmd) {
-      torsomorph::OutputOptions options;
-      options.command = "template";
-      torsomorph::OutputDir out(template_out, options);
-      const torsomorph::TorsoTemplate tpl = torsomorph::generate_template(tparams, true, [&](const std::string& phase) {
-        if (!template_quiet) std::fprintf(stderr, "template: %s\n", phase.c_str());
-      });
-      torsomorph::write_template(tpl, out);
-      out.commit();
-      if (!template_quiet) {
-        std::printf("template: %zu bones, %zu joints, %zu landmarks, %d tetrahedra; written to %s\n", tpl.bones.size(),
-                    tpl.joints.size(), tpl.landmarks.size(), tpl.tissue.mesh.num_tets(), torsomorph::display_path(out.destination()).c_str());
-      }
-      return 0;
-    }
+    if (*example_cmd) return torsomorph::run_example_case(example_kind, example_out, example_force);
+    if (*params_cmd) return torsomorph::run_params();
+    if (*template_cmd) return torsomorph::run_template(tparams, template_out, template_quiet);
     if (*bench_cmd) {
       bench.chain = !no_chain;
       bench.random = !no_random;
