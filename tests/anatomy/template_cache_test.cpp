@@ -3,20 +3,16 @@
 #include <cstdlib>
 #include <fstream>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
+
+#include "tests/scratch.h"
 
 namespace torsomorph {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("torsomorph_template_cache_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
-}
+fs::path fresh(const std::string& name) { return test::scratch("template_cache_" + name); }
 
 TemplateParameters coarse() {
   TemplateParameters p;

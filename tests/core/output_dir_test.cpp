@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
+#include "tests/scratch.h"
 
 namespace torsomorph {
 namespace {
@@ -18,8 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("torsomorph_output_dir_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
+  const fs::path p = test::scratch("output_dir_" + name);
   fs::create_directories(p);
   return p;
 }
