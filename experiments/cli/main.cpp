@@ -18,6 +18,7 @@
 #include "experiments/cli/example_case_command.h"
 #include "experiments/cli/fit_command.h"
 #include "experiments/cli/params_command.h"
+#include "experiments/cli/sweep_command.h"
 #include "experiments/cli/template_command.h"
 
 namespace {
@@ -123,6 +124,22 @@ int main(int argc, char** argv) {
       ->check(finite_range(torsomorph::kMinTetVolume, torsomorph::kMaxTetVolume, "mm^3"));
   template_cmd->add_flag("--quiet", template_quiet, "no progress output");
 
+  torsomorph::SweepOptions sweep;
+  std::vector<std::string> sweep_cases;
+  std::string sweep_params;
+  bool sweep_no_tissue = false;
+  CLI::App* sweep_cmd = app.add_subcommand("sweep", "Fit cases over a full grid of parameter values and tabulate the metrics and errors");
+  sweep_cmd->add_option("cases", sweep_cases, "case files")->required();
+  sweep_cmd->add_option("--set", sweep.sets, "KEY=v1,v2,... : a numeric key of 'torsomorph params' and its values (repeatable)")->required();
+  sweep_cmd->add_option("--out", sweep.out, "output folder (written atomically)")->required();
+  sweep_cmd->add_option("--params", sweep_params, "base parameters (JSON, as for fit)");
+  sweep_cmd->add_option("--resolution", sweep.resolution, "resolution of the built-in template")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"coarse", "default", "fine"}));
+  sweep_cmd->add_flag("--no-soft-tissue", sweep_no_tissue, "bones and joints only");
+  sweep_cmd->add_option("--jobs", sweep.jobs, "fits at a time (default: the machine's cores)")->check(whole_range(1, 256));
+  sweep_cmd->add_flag("--quiet", sweep.quiet, "no progress output");
+
   torsomorph::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand("bench", "Print solver timings per Newton iteration and per phase");
   bench_cmd->add_option("--chain-repeats", bench.chain_repeats, "solves of the spine chain")
@@ -165,6 +182,15 @@ int main(int argc, char** argv) {
     if (*example_cmd) return torsomorph::run_example_case(example_kind, example_out, example_force);
     if (*params_cmd) return torsomorph::run_params();
     if (*template_cmd) return torsomorph::run_template(tparams, template_out, template_quiet);
+    if (*sweep_cmd) {
+      for (const std::string& c : sweep_cases) sweep.cases.emplace_back(c);
+      if (!sweep_params.empty()) {
+        sweep.params = torsomorph::read_fit_params(sweep_params);
+        sweep.params_file = sweep_params;
+      }
+      sweep.soft_tissue = !sweep_no_tissue;
+      return torsomorph::run_sweep_command(sweep);
+    }
     if (*bench_cmd) {
       bench.chain = !no_chain;
       bench.random = !no_random;

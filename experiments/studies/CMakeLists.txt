@@ -1,4 +1,5 @@
-# Studies built on the fit: synthetic cases (and, to come, phantoms, ablations, sweeps).
+# Studies built on the fit: synthetic cases, parameter sweeps (and, to come, phantoms and ablations).
 torsomorph_library(studies
-  SOURCES synthetic_case.cpp
-  PUBLIC_DEPS torsomorph::fit)
+  SOURCES sweep.cpp synthetic_case.cpp
+  PUBLIC_DEPS torsomorph::fit
+  PRIVATE_DEPS Threads::Threads)

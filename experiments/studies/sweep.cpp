@@ -1,0 +1,240 @@
+#include "experiments/studies/sweep.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "core/errors.h"
+#include "core/json_reader.h"
+#include "core/svg.h"
+
+namespace torsomorph {
+
+using nlohmann::json;
+
+namespace {
+
+// "a.b[2].c" -> "/a/b/2/c"; empty when malformed.
+std::string pointer(const std::string& key) {
+  std::string p;
+  std::string part;
+  auto flush = [&]() {
+    if (part.empty()) return false;
+    p += "/" + part;
+    part.clear();
+    return true;
+  };
+  for (size_t i = 0; i < key.size(); ++i) {
+    const char c = key[i];
+    if (c == '.') {
+      if (!flush()) return "";
+    } else if (c == '[') {
+      if (!flush()) return "";
+      const size_t close = key.find(']', i);
+      if (close == std::string::npos || close == i + 1) return "";
+      const std::string index = key.substr(i + 1, close - i - 1);
+      if (index.find_first_not_of("0123456789") != std::string::npos) return "";
+      p += "/" + index;
+      i = close;
+      if (i + 1 < key.size() && key[i + 1] == '.') ++i;
+    } else {
+      part += c;
+    }
+  }
+  if (!part.empty()) p += "/" + part;
+  return p;
+}
+
+std::string csv_number(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+}  // namespace
+
+SweepAxis parse_sweep_axis(const std::string& text) {
+  const size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError("--set " + text, "", "must be KEY=v1,v2,... (a key of 'torsomorph params')");
+  SweepAxis a;
+  a.key = text.substr(0, eq);
+  std::stringstream values(text.substr(eq + 1));
+  std::string v;
+  while (std::getline(values, v, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (v.empty() || end == v.c_str() || *end != '\0' || !std::isfinite(x)) {
+      throw InputError("--set " + a.key, "", "'" + v + "' is not a finite number");
+    }
+    a.values.push_back(x);
+  }
+  if (a.values.empty()) throw InputError("--set " + a.key, "", "has no values: give KEY=v1,v2,...");
+  if (pointer(a.key).empty()) throw InputError("--set " + a.key, "", "is not a key path such as weights.apex.rotation_Nm_per_rad[1]");
+  return a;
+}
+
+std::vector<std::vector<int>> sweep_grid(const std::vector<SweepAxis>& axes) {
+  std::vector<std::vector<int>> grid = {{}};
+  for (const SweepAxis& a : axes) {
+    std::vector<std::vector<int>> next;
+    for (const auto& g : grid) {
+      for (int i = 0; i < static_cast<int>(a.values.size()); ++i) {
+        next.push_back(g);
+        next.back().push_back(i);
+      }
+    }
+    grid = std::move(next);
+  }
+  return grid;
+}
+
+FitParams swept_params(const FitParams& base, const std::vector<SweepAxis>& axes, const std::vector<int>& point) {
+  json j = to_json(base);
+  for (size_t k = 0; k < axes.size(); ++k) {
+    const json::json_pointer at(pointer(axes[k].key));
+    if (!j.contains(at) || !j[at].is_number()) {
+      throw InputError("--set " + axes[k].key, "", "is not a numeric key of the fit parameters ('torsomorph params' lists them)");
+    }
+    j[at] = axes[k].values[static_cast<size_t>(point[k])];
+  }
+  std::string name = "--set";
+  for (size_t k = 0; k < axes.size(); ++k) name += (k ? ", " : " ") + axes[k].key + "=" + csv_number(axes[k].values[static_cast<size_t>(point[k])]);
+  return fit_params_from_json(j, name);
+}
+
+std::vector<SweepRow> run_sweep(const std::vector<CaseFile>& cases, const TorsoTemplate& tpl, const FitParams& base,
+                                const std::vector<SweepAxis>& axes, const FitSettings& settings, int jobs) {
+  const std::vector<std::vector<int>> grid = sweep_grid(axes);
+  std::vector<FitParams> params;
+  for (const auto& point : grid) params.push_back(swept_params(base, axes, point));  // every point checked first
+  for (const CaseFile& c : cases) check_template_for_fit(tpl, c, settings.soft_tissue, "the template");
+  std::vector<SweepRow> rows(cases.size() * grid.size());
+  std::atomic<size_t> next{0};
+  std::vector<std::string> errors(rows.size());
+  auto work = [&]() {
+    for (size_t i = next++; i < rows.size(); i = next++) {
+      const size_t c = i / grid.size(), g = i % grid.size();
+      try {
+        FitSettings s;
+        s.soft_tissue = settings.soft_tissue;
+        const FitResult r = fit(cases[c], tpl, params[g], s);
+        SweepRow& row = rows[i];
+        row.case_index = static_cast<int>(c);
+        row.point = grid[g];
+        row.converged = r.converged();
+        row.status = r.report.status;
+        row.iterations = r.report.iterations;
+        row.solve_s = r.report.time_total;
+        row.metrics = r.metrics;
+        row.comparison = r.comparison;
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  const int n = std::max(1, std::min<int>(jobs, static_cast<int>(rows.size())));
+  for (int t = 1; t < n; ++t) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  for (const std::string& e : errors) {
+    if (!e.empty()) throw std::runtime_error("sweep: " + e);
+  }
+  return rows;
+}
+
+std::string sweep_csv(const std::vector<CaseFile>& cases, const std::vector<SweepAxis>& axes, const std::vector<SweepRow>& rows) {
+  std::set<std::string> metric_names, measured;
+  for (const SweepRow& r : rows) {
+    for (const auto& [name, v] : r.metrics.values) metric_names.insert(name);
+    for (const MetricComparison& m : r.comparison) measured.insert(m.name);
+  }
+  std::ostringstream s;
+  s << "case";
+  for (const SweepAxis& a : axes) s << ',' << a.key;
+  s << ",converged,status,iterations,solve_s";
+  for (const std::string& m : metric_names) s << ',' << m;
+  for (const std::string& m : measured) s << ',' << m << "_error";
+  s << '\n';
+  for (const SweepRow& r : rows) {
+    const CaseFile& c = cases[static_cast<size_t>(r.case_index)];
+    s << (c.id.empty() ? c.path.filename().string() : c.id);
+    for (size_t k = 0; k < axes.size(); ++k) s << ',' << csv_number(axes[k].values[static_cast<size_t>(r.point[k])]);
+    s << ',' << (r.converged ? 1 : 0) << ',' << r.status << ',' << r.iterations << ',' << csv_number(r.solve_s);
+    for (const std::string& m : metric_names) {
+      s << ',';
+      if (const auto v = r.metrics.value(m)) s << csv_number(*v);
+    }
+    for (const std::string& m : measured) {
+      s << ',';
+      for (const MetricComparison& cm : r.comparison) {
+        if (cm.name == m) s << csv_number(cm.error());
+      }
+    }
+    s << '\n';
+  }
+  return s.str();
+}
+
+std::string sweep_plot_svg(const std::vector<CaseFile>& cases, const std::vector<SweepAxis>& axes, int axis,
+                           const std::vector<SweepRow>& rows) {
+  const SweepAxis& a = axes[static_cast<size_t>(axis)];
+  // Mean absolute error per case and value of this axis (averaged over the other axes).
+  std::map<std::pair<int, int>, std::pair<double, int>> sum;
+  for (const SweepRow& r : rows) {
+    if (r.comparison.empty()) continue;
+    double e = 0.0;
+    for (const MetricComparison& m : r.comparison) e += std::abs(m.error());
+    auto& cell = sum[{r.case_index, r.point[static_cast<size_t>(axis)]}];
+    cell.first += e / static_cast<double>(r.comparison.size());
+    cell.second += 1;
+  }
+  const double w = 200.0, h = 100.0;
+  double ymax = 1e-9;
+  for (const auto& [k, v] : sum) ymax = std::max(ymax, v.first / v.second);
+  const double xlo = *std::min_element(a.values.begin(), a.values.end()), xhi = *std::max_element(a.values.begin(), a.values.end());
+  const bool log_x = xlo > 0.0 && xhi / xlo > 100.0;
+  auto X = [&](double v) {
+    const double lo = log_x ? std::log10(xlo) : xlo, hi = log_x ? std::log10(xhi) : xhi, x = log_x ? std::log10(v) : v;
+    return hi > lo ? w * (x - lo) / (hi - lo) : 0.5 * w;
+  };
+  SvgCanvas svg;
+  svg.title(std::string("mean |error| of the measured metrics") + (log_x ? ", log x" : ""));
+  svg.polyline({{0.0, 0.0}, {w, 0.0}}, "#222", 0.4);
+  svg.polyline({{0.0, 0.0}, {0.0, h}}, "#222", 0.4);
+  char b[64];
+  for (double v : {xlo, xhi}) {
+    std::snprintf(b, sizeof b, "%g", v);
+    svg.text({X(v) - 4.0, -6.0}, b, 3.5);
+  }
+  std::snprintf(b, sizeof b, "%.3g", ymax);
+  svg.text({-18.0, h - 1.0}, b, 3.5);
+  svg.text({-18.0, -1.0}, "0", 3.5);
+  svg.text({0.5 * w - 20.0, -12.0}, a.key, 3.5);
+  const char* colours[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d", "#666666"};
+  for (size_t c = 0; c < cases.size(); ++c) {
+    std::vector<Eigen::Vector2d> line;
+    for (int i = 0; i < static_cast<int>(a.values.size()); ++i) {
+      const auto it = sum.find({static_cast<int>(c), i});
+      if (it == sum.end()) continue;
+      line.emplace_back(X(a.values[static_cast<size_t>(i)]), h * it->second.first / it->second.second / ymax);
+    }
+    std::sort(line.begin(), line.end(), [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) { return p.x() < q.x(); });
+    const std::string colour = colours[c % 8];
+    if (line.size() > 1) svg.polyline(line, colour, 0.6);
+    for (const Eigen::Vector2d& p : line) svg.circle(p, 1.0, colour);
+    const std::string name = cases[c].id.empty() ? cases[c].path.filename().string() : cases[c].id;
+    svg.text({4.0, h + 8.0 + 6.0 * static_cast<double>(c)}, name, 3.5, colour);
+  }
+  return svg.str(24.0, 4.0);
+}
+
+}  // namespace torsomorph

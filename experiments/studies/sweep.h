@@ -1,0 +1,58 @@
+#pragma once
+/// @file
+/// Parameter sweeps: a full grid over keys of the fit parameters (the JSON of
+/// `torsomorph params`), every case fitted at every grid point with one template.
+
+#include <string>
+#include <vector>
+
+#include "experiments/case/case_file.h"
+#include "experiments/fit/fit.h"
+
+namespace torsomorph {
+
+/// One swept key: a path of the parameter JSON ("joints.stiffness_scale",
+/// "weights.apex.rotation_Nm_per_rad[1]", "materials.soft_tissue.youngs_modulus_Pa") and
+/// its values.
+struct SweepAxis {
+  std::string key;
+  std::vector<double> values;
+};
+
+/// Parses `KEY=v1,v2,...`; InputError naming `--set` for a missing '=', an empty list or a
+/// value that is not a finite number.
+SweepAxis parse_sweep_axis(const std::string& text);
+
+/// The grid points (one value index per axis), the first axis varying slowest.
+std::vector<std::vector<int>> sweep_grid(const std::vector<SweepAxis>& axes);
+
+/// `base` with the point's values set; the result is checked like a `--params` file (an
+/// unknown key or a value out of range is an InputError naming `--set KEY`).
+FitParams swept_params(const FitParams& base, const std::vector<SweepAxis>& axes, const std::vector<int>& point);
+
+struct SweepRow {
+  int case_index = 0;
+  std::vector<int> point;
+  bool converged = false;
+  std::string status;
+  int iterations = 0;
+  double solve_s = 0.0;
+  Metrics metrics;
+  std::vector<MetricComparison> comparison;
+};
+
+/// Fits every case at every grid point (checked before the first fit), `jobs` fits at a
+/// time; rows ordered by case, then grid point.
+std::vector<SweepRow> run_sweep(const std::vector<CaseFile>& cases, const TorsoTemplate& tpl, const FitParams& base,
+                                const std::vector<SweepAxis>& axes, const FitSettings& settings, int jobs);
+
+/// results.csv: case, swept keys, converged, status, iterations, solve time, then every
+/// metric of any row and, for the measured ones, its error (model - measured).
+std::string sweep_csv(const std::vector<CaseFile>& cases, const std::vector<SweepAxis>& axes, const std::vector<SweepRow>& rows);
+
+/// An SVG plot per axis: mean absolute error over each case's measurements against the
+/// key's value (mean over the other axes' values), one line per case.
+std::string sweep_plot_svg(const std::vector<CaseFile>& cases, const std::vector<SweepAxis>& axes, int axis,
+                           const std::vector<SweepRow>& rows);
+
+}  // namespace torsomorph

@@ -1,0 +1,103 @@
+#include "experiments/studies/sweep.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+#include "tests/command.h"
+#include "tests/scratch.h"
+#include "tests/template_fixture.h"
+
+namespace torsomorph {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path example(const std::string& name) { return fs::path(TORSOMORPH_SOURCE_DIR) / "examples" / (name + ".json"); }
+
+std::string refusal(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Sweep, ParsesKeysAndValuesAndRefusesMalformedOnes) {
+  const SweepAxis a = parse_sweep_axis("weights.apex.rotation_Nm_per_rad[1]=1e3,1e12");
+  EXPECT_EQ(a.key, "weights.apex.rotation_Nm_per_rad[1]");
+  EXPECT_EQ(a.values, (std::vector<double>{1e3, 1e12}));
+  EXPECT_NE(refusal([] { parse_sweep_axis("joints.stiffness_scale"); }).find("KEY=v1,v2"), std::string::npos);
+  EXPECT_NE(refusal([] { parse_sweep_axis("joints.stiffness_scale="); }).find("no values"), std::string::npos);
+  EXPECT_NE(refusal([] { parse_sweep_axis("joints.stiffness_scale=1,x"); }).find("'x' is not a finite number"), std::string::npos);
+  EXPECT_NE(refusal([] { parse_sweep_axis("joints.stiffness_scale=1,nan"); }).find("not a finite number"), std::string::npos);
+  EXPECT_NE(refusal([] { parse_sweep_axis("a..b=1"); }).find("not a key path"), std::string::npos);
+}
+
+TEST(Sweep, GridPointsSetTheKeysAndAreCheckedLikeAParamsFile) {
+  const std::vector<SweepAxis> axes = {parse_sweep_axis("joints.stiffness_scale=0.5,2"),
+                                       parse_sweep_axis("materials.soft_tissue.youngs_modulus_Pa=1e4,2e4,4e4")};
+  const auto grid = sweep_grid(axes);
+  ASSERT_EQ(grid.size(), 6u);
+  EXPECT_EQ(grid[0], (std::vector<int>{0, 0}));
+  EXPECT_EQ(grid[5], (std::vector<int>{1, 2}));
+  const FitParams p = swept_params(FitParams{}, axes, grid[4]);
+  EXPECT_EQ(p.joint_stiffness_scale, 2.0);
+  EXPECT_EQ(p.soft_tissue_youngs_modulus, 2e4);
+  EXPECT_NE(refusal([] { swept_params(FitParams{}, {parse_sweep_axis("joints.stifness_scale=1")}, {0}); }).find("is not a numeric key"),
+            std::string::npos);
+  EXPECT_NE(refusal([] { swept_params(FitParams{}, {parse_sweep_axis("joints.stiffness_scale=0")}, {0}); }).find("joints.stiffness_scale"),
+            std::string::npos);
+  EXPECT_NE(refusal([] { swept_params(FitParams{}, {parse_sweep_axis("solver.max_iterations=2.5")}, {0}); }).find("whole number"),
+            std::string::npos);
+}
+
+// Parallel fits give the results of serial ones, and the swept key changes them.
+TEST(Sweep, ParallelFitsMatchSerialOnesAndTheKeyMatters) {
+  const std::vector<CaseFile> cases = {read_case(example("rt_ll")), read_case(example("frontal_only"))};
+  const std::vector<SweepAxis> axes = {parse_sweep_axis("joints.stiffness_scale=0.25,4")};
+  FitSettings s;
+  s.soft_tissue = false;
+  const std::vector<SweepRow> serial = run_sweep(cases, test::coarse_template(), FitParams{}, axes, s, 1);
+  const std::vector<SweepRow> parallel = run_sweep(cases, test::coarse_template(), FitParams{}, axes, s, 2);
+  ASSERT_EQ(serial.size(), 4u);
+  for (size_t i = 0; i < serial.size(); ++i) {
+    EXPECT_EQ(serial[i].case_index, static_cast<int>(i / 2));
+    EXPECT_EQ(serial[i].point[0], static_cast<int>(i % 2));
+    EXPECT_TRUE(serial[i].converged);
+    EXPECT_EQ(serial[i].metrics.values, parallel[i].metrics.values) << i;
+  }
+  EXPECT_NE(serial[0].metrics.value("MT_Cobb_deg"), serial[1].metrics.value("MT_Cobb_deg"));
+  const std::string csv = sweep_csv(cases, axes, serial);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')).find("case,joints.stiffness_scale,converged,status,iterations,solve_s"), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
+  EXPECT_NE(csv.find("MT_Cobb_deg_error"), std::string::npos);
+  EXPECT_NE(sweep_plot_svg(cases, axes, 0, serial).find("<polyline"), std::string::npos);
+}
+
+TEST(Sweep, TheCommandWritesResultsAndRefusesBadKeysBeforeAnyFit) {
+  const fs::path dir = test::scratch("sweep_command");
+  const std::string base = "sweep " + example("rt_ll").string() + " --resolution coarse --no-soft-tissue --jobs 2 ";
+  const test::CommandResult ok = test::run_torsomorph(base + "--set joints.stiffness_scale=0.5,2 --out " + (dir / "a").string());
+  ASSERT_EQ(ok.code, 0) << ok.output;
+  EXPECT_TRUE(fs::exists(dir / "a/results.csv"));
+  EXPECT_TRUE(fs::exists(dir / "a/error_vs_joints_stiffness_scale.svg"));
+  for (const std::string& bad : {std::string("--set joints.stifness_scale=1"), std::string("--set joints.stiffness_scale="),
+                                 std::string("--set joints.stiffness_scale=-1")}) {
+    const test::CommandResult r = test::run_torsomorph(base + bad + " --out " + (dir / "b").string());
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.output;
+    EXPECT_EQ(r.output.find("fits"), std::string::npos) << "refused before any fit: " << r.output;
+    EXPECT_FALSE(fs::exists(dir / "b"));
+  }
+  const test::CommandResult missing =
+      test::run_torsomorph("sweep " + (dir / "nope.json").string() + " --set joints.stiffness_scale=1 --out " + (dir / "c").string());
+  EXPECT_EQ(missing.code, 2);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace torsomorph
