@@ -140,7 +140,8 @@ FitResult fit(const CaseFile& c, const TorsoTemplate& tpl, const FitParams& para
   r.scales = {s_trans, s_long, s_long, offset, anchor};
   const TorsoTemplate& placed = r.placed;
   r.model = std::make_unique<TorsoModel>(placed, TorsoModelOptions{.soft_tissue = settings.soft_tissue,
-                                                                   .joint_stiffness_scale = params.joint_stiffness_scale});
+                                                                   .joint_stiffness_scale = params.joint_stiffness_scale,
+                                                                   .segment_scales = params.joint_segment_scales});
   TorsoModel& model = *r.model;
   r.model_s = since(t0);
 

@@ -7,6 +7,7 @@
 #include "core/errors.h"
 #include "core/input_file.h"
 #include "core/json_reader.h"
+#include "experiments/fit/torso_model.h"
 
 namespace torsomorph {
 
@@ -36,6 +37,12 @@ struct Reader : JsonReader {
 
 }  // namespace
 
+std::map<std::string, Vector6d> default_segment_scales() {
+  std::map<std::string, Vector6d> m;
+  for (const std::string& s : joint_segments()) m[s] = Vector6d::Ones();
+  return m;
+}
+
 json to_json(const FitParams& p) {
   json j;
   j["format"] = "torsomorph-params/1";
@@ -46,6 +53,9 @@ json to_json(const FitParams& p) {
                   {"pelvis", row(p.pelvis)},
                   {"apex_min_cobb_deg", p.apex_min_cobb_deg}};
   j["joints"] = {{"stiffness_scale", p.joint_stiffness_scale}};
+  for (const auto& [segment, k] : p.joint_segment_scales) {
+    j["joints"]["segment_scales"][segment] = {{"translation", {k(0), k(1), k(2)}}, {"rotation", {k(3), k(4), k(5)}}};
+  }
   j["materials"] = {{"soft_tissue", {{"youngs_modulus_Pa", p.soft_tissue_youngs_modulus}, {"poisson_ratio", p.soft_tissue_poisson_ratio}}},
                     {"costal_cartilage", {{"youngs_modulus_Pa", p.cartilage_youngs_modulus}, {"poisson_ratio", p.cartilage_poisson_ratio}}}};
   j["solver"] = {{"max_iterations", p.solver.max_iterations},
@@ -71,9 +81,26 @@ FitParams fit_params_from_json(const json& j, const std::string& file) {
     if (w.contains("apex_min_cobb_deg")) p.apex_min_cobb_deg = rd.number(w["apex_min_cobb_deg"], "weights.apex_min_cobb_deg", 0.0, 90.0);
   }
   if (j.contains("joints")) {
-    rd.only(j["joints"], "joints", {"stiffness_scale"});
+    rd.only(j["joints"], "joints", {"stiffness_scale", "segment_scales"});
     if (j["joints"].contains("stiffness_scale")) {
       p.joint_stiffness_scale = rd.number(j["joints"]["stiffness_scale"], "joints.stiffness_scale", 1e-6, 1e6);
+    }
+    if (j["joints"].contains("segment_scales")) {
+      const json& segments = j["joints"]["segment_scales"];
+      rd.object(segments, "joints.segment_scales");
+      for (auto it = segments.begin(); it != segments.end(); ++it) {
+        const std::string path = "joints.segment_scales." + it.key();
+        if (!p.joint_segment_scales.count(it.key())) rd.fail(path, "unknown joint segment (thoracic, lumbar, lumbosacral, costovertebral, costal_cartilage)");
+        rd.only(it.value(), path, {"translation", "rotation"});
+        Vector6d& k = p.joint_segment_scales[it.key()];
+        for (int part = 0; part < 2; ++part) {
+          const char* name = part == 0 ? "translation" : "rotation";
+          if (!it.value().contains(name)) continue;
+          const Eigen::Vector3d v = rd.vector3(it.value()[name], path + "." + name);
+          for (int a = 0; a < 3; ++a) rd.number(it.value()[name][static_cast<size_t>(a)], rd.index(path + "." + name, static_cast<size_t>(a)), 1e-6, 1e6);
+          k.segment<3>(3 * part) = v;
+        }
+      }
     }
   }
   if (j.contains("materials")) {

@@ -6,11 +6,13 @@
 /// (any subset of keys).
 
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "anatomy/literature.h"
+#include "core/types.h"
 #include "coupling/newton_solver.h"
 
 namespace torsomorph {
@@ -22,6 +24,9 @@ struct WeightRow {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
   Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
 };
+
+/// Every joint segment with factors 1.
+std::map<std::string, Vector6d> default_segment_scales();
 
 struct FitParams {
   /// The printed Table 1 is garbled; these defaults follow its legible values and the text
@@ -38,6 +43,9 @@ struct FitParams {
   /// Curves below this Cobb angle get no apex weights [deg].
   double apex_min_cobb_deg = 10.0;
   double joint_stiffness_scale = 1.0;
+  /// Factors on the template's joint stiffness per segment (joint_segments()) and axis:
+  /// translation x, y, z, then rotation x, y, z; all 1 by default.
+  std::map<std::string, Vector6d> joint_segment_scales = default_segment_scales();
   double soft_tissue_youngs_modulus = literature::kSoftTissueYoungsModulus;  ///< [Pa]
   double soft_tissue_poisson_ratio = literature::kSoftTissuePoissonRatio;
   double cartilage_youngs_modulus = literature::kCartilageYoungsModulus;      ///< [Pa]

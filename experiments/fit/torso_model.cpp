@@ -9,6 +9,19 @@ constexpr double kMetresPerMillimetre = 1e-3;
 Pose to_si(const Pose& X_mm) { return {X_mm.R, kMetresPerMillimetre * X_mm.t}; }
 }  // namespace
 
+const std::vector<std::string>& joint_segments() {
+  static const std::vector<std::string> s = {"thoracic", "lumbar", "lumbosacral", "costovertebral", "costal_cartilage"};
+  return s;
+}
+
+std::string joint_segment(const TemplateJoint& j) {
+  if (j.kind == "intervertebral") return level_index(j.bone_b) >= 12 ? "lumbar" : "thoracic";
+  for (const std::string& s : joint_segments()) {
+    if (j.kind == s) return s;
+  }
+  return "";
+}
+
 TorsoModel::TorsoModel(const TorsoTemplate& tpl, const TorsoModelOptions& options) : tpl_(tpl) {
   std::vector<Pose> bodies;
   for (const TemplateBone& b : tpl_.bones) bodies.push_back(to_si(b.frame));
@@ -29,7 +42,10 @@ TorsoModel::TorsoModel(const TorsoTemplate& tpl, const TorsoModelOptions& option
   }
   for (const TemplateJoint& j : tpl_.joints) {
     if (j.replaces_tissue && with_tissue) continue;  // the cartilage is in the tissue mesh
-    const JointStiffness k{j.stiffness.head<3>(), j.stiffness.tail<3>()};
+    Vector6d stiffness = j.stiffness;
+    const auto scale = options.segment_scales.find(joint_segment(j));
+    if (scale != options.segment_scales.end()) stiffness = stiffness.cwiseProduct(scale->second);
+    const JointStiffness k{stiffness.head<3>(), stiffness.tail<3>()};
     joints_.add_at_rest(j.name, rest_, bone(j.bone_a), bone(j.bone_b), to_si(j.frame), k.scaled(options.joint_stiffness_scale));
   }
 }

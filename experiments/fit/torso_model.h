@@ -3,7 +3,9 @@
 /// The mechanical model of a template torso: bones as rigid bodies, the template's joints
 /// as compliant joints, and (optionally) the soft tissue embedded in the bones. SI units.
 
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "coupling/assembler.h"
@@ -14,9 +16,19 @@
 
 namespace torsomorph {
 
+/// The joint groups whose stiffness can be scaled per axis: "thoracic" and "lumbar"
+/// (intervertebral joints whose lower vertebra is T2..T12, resp. L1..L5), "lumbosacral",
+/// "costovertebral", "costal_cartilage" (the joints that replace cartilage without tissue).
+const std::vector<std::string>& joint_segments();
+/// The segment of a template joint, or "" for a kind of joint no segment covers.
+std::string joint_segment(const TemplateJoint& j);
+
 struct TorsoModelOptions {
   bool soft_tissue = true;          ///< false: bones and joints only; cartilage becomes joints
   double joint_stiffness_scale = 1.0;
+  /// Per segment: factors on the template's translational (x, y, z) and rotational (x, y,
+  /// z) stiffness of its joints; segments not listed keep theirs.
+  std::map<std::string, Vector6d> segment_scales;
 };
 
 class TorsoModel {

@@ -13,7 +13,9 @@ namespace {
 TEST(TorsoModel, TemplateAtRestHasZeroEnergyAndGradient) {
   for (bool tissue : {true, false}) {
     SCOPED_TRACE(tissue);
-    const TorsoModel model(test::coarse_template(), {.soft_tissue = tissue});
+    TorsoModelOptions options;
+    options.soft_tissue = tissue;
+    const TorsoModel model(test::coarse_template(), options);
     EXPECT_EQ(model.tissue() != nullptr, tissue);
     // Without tissue the 20 cartilage joints join the 41 others.
     EXPECT_EQ(model.joints().size(), tissue ? 41 : 61);
@@ -27,7 +29,9 @@ TEST(TorsoModel, TemplateAtRestHasZeroEnergyAndGradient) {
 TEST(TorsoModel, PullingTheApexBendsTheSpineAndTheSolveConverges) {
   for (bool tissue : {true, false}) {
     SCOPED_TRACE(tissue);
-    TorsoModel model(test::coarse_template(), {.soft_tissue = tissue});
+    TorsoModelOptions options;
+    options.soft_tissue = tissue;
+    TorsoModel model(test::coarse_template(), options);
     const int t8 = model.bone("T8");
     Pose target = model.rest().body(t8);
     target.t.x() -= 0.015;  // 15 mm to the patient's right
@@ -46,6 +50,44 @@ TEST(TorsoModel, PullingTheApexBendsTheSpineAndTheSolveConverges) {
     EXPECT_GT(moved, -0.015);
     // The ribs of T8 follow their vertebra.
     EXPECT_LT(q.body(model.bone("rib_L8")).t.x() - model.rest().body(model.bone("rib_L8")).t.x(), -0.002);
+  }
+}
+
+// Segment scales multiply the template's joint stiffness per axis, for their segment only.
+TEST(TorsoModel, SegmentScalesMultiplyTheJointStiffnessOfTheirSegmentPerAxis) {
+  const TorsoTemplate& t = test::coarse_template();
+  TorsoModelOptions plain, scaled;
+  plain.soft_tissue = scaled.soft_tissue = false;
+  Vector6d lumbar;
+  lumbar << 2.0, 1.0, 1.0, 1.0, 3.0, 1.0;
+  scaled.segment_scales["lumbar"] = lumbar;
+  scaled.joint_stiffness_scale = 0.5;
+  const TorsoModel a(t, plain), b(t, scaled);
+  int lumbar_joints = 0, other = 0;
+  for (int i = 0; i < a.joints().size(); ++i) {
+    const std::string& name = a.joints().element(i).name;
+    const TemplateJoint* j = nullptr;
+    for (const TemplateJoint& tj : t.joints) {
+      if (tj.name == name) j = &tj;
+    }
+    ASSERT_NE(j, nullptr) << name;
+    const JointStiffness ka = a.joints().stiffness(i), kb = b.joints().stiffness(i);
+    const Vector6d expected = 0.5 * (joint_segment(*j) == "lumbar" ? lumbar : Vector6d::Ones());
+    EXPECT_LT((kb.stacked() - ka.stacked().cwiseProduct(expected)).norm(), 1e-9 * ka.stacked().norm()) << name;
+    (joint_segment(*j) == "lumbar" ? lumbar_joints : other) += 1;
+  }
+  EXPECT_EQ(lumbar_joints, 5);  // T12-L1 .. L4-L5
+  EXPECT_GT(other, 40);
+  for (const TemplateJoint& j : t.joints) {
+    if (j.name == "T11-T12") {
+      EXPECT_EQ(joint_segment(j), "thoracic");
+    }
+    if (j.name == "T12-L1") {
+      EXPECT_EQ(joint_segment(j), "lumbar");
+    }
+    if (j.name == "L5-pelvis") {
+      EXPECT_EQ(joint_segment(j), "lumbosacral");
+    }
   }
 }
 

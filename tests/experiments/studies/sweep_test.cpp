@@ -48,6 +48,9 @@ TEST(Sweep, GridPointsSetTheKeysAndAreCheckedLikeAParamsFile) {
   const FitParams p = swept_params(FitParams{}, axes, grid[4]);
   EXPECT_EQ(p.joint_stiffness_scale, 2.0);
   EXPECT_EQ(p.soft_tissue_youngs_modulus, 2e4);
+  const FitParams lumbar = swept_params(FitParams{}, {parse_sweep_axis("joints.segment_scales.lumbar.rotation[1]=2")}, {0});
+  EXPECT_EQ(lumbar.joint_segment_scales.at("lumbar")(4), 2.0);
+  EXPECT_EQ(lumbar.joint_segment_scales.at("thoracic")(4), 1.0);
   EXPECT_NE(refusal([] { swept_params(FitParams{}, {parse_sweep_axis("joints.stifness_scale=1")}, {0}); }).find("is not a numeric key"),
             std::string::npos);
   EXPECT_NE(refusal([] { swept_params(FitParams{}, {parse_sweep_axis("joints.stiffness_scale=0")}, {0}); }).find("joints.stiffness_scale"),
