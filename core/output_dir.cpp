@@ -235,7 +235,6 @@ std::string replaceable_result_problem(const fs::path& dir, const std::string& c
     listed.insert(rel);
     for (size_t k = rel.find('/'); k != std::string::npos; k = rel.find('/', k + 1)) listed.insert(rel.substr(0, k + 1));
   }
-  std::error_code ec;
   std::vector<std::string> extra;
   try {
     for (const std::string& e : entries(dir)) {

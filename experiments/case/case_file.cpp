@@ -36,16 +36,19 @@ constexpr double kMaxPixel = 1e6;
 // spacings outside [8, 60] mm are a wrong scale, not a patient.
 constexpr double kMinLevelSpacingMm = 8.0, kMaxLevelSpacingMm = 60.0;
 // Lateral or sagittal distance of a vertebra centre from the median of the annotated
-// centres: apical translations of severe curves stay under 150 mm.
+// centres: at most 95 mm on the 456 ordered AASCE 2019 radiographs with curves up to 120 deg
+// (scaled to a 430 mm T1-L5 span; CaseFile.AcceptsEveryRealAasceRadiograph... feeds them).
 constexpr double kMaxCentreOffsetMm = 250.0;
 // Endplate lines: endplates are 25 to 50 mm wide (Panjabi). The steepest frontal endplates
 // of the 481 AASCE 2019 radiographs reach 61 deg (curves of about 90 deg Cobb; one 156 deg
 // curve, beyond the 120 deg this format takes, reaches 87); sagittal endplate tilts (L5, the
 // steepest) stay below about 45 deg. A line steeper than 75 deg is drawn along the spine.
 constexpr double kMinEndplateMm = 5.0, kMaxEndplateMm = 150.0, kMaxEndplateTiltDeg = 75.0;
-// Chest width at rib 6: about 200 to 300 mm in adolescents (shared/data/anatomy-reference.md).
+// Chest width at rib 6: the template generator takes 160 to 340 mm (its default 250 mm for a
+// 14-year-old); no published range is used here, the bounds only catch a wrong scale or point.
 constexpr double kMinChestWidthMm = 100.0, kMaxChestWidthMm = 500.0, kMaxChestTiltDeg = 30.0;
-// Iliac crest line: pelvic width 150 to 350 mm; obliquity a few degrees.
+// Iliac crest line: the template's crest tops are 227 mm apart; as for the chest, the bounds
+// (and the 45 deg tilt) only catch a wrong scale or point, not a published range.
 constexpr double kMinCrestMm = 50.0, kMaxCrestMm = 500.0, kMaxCrestTiltDeg = 45.0;
 // Ranges of measurements: angles in degrees, lengths in mm, AVBR a ratio.
 constexpr double kMaxMeasuredAngleDeg = 180.0, kMaxMeasuredLengthMm = 1000.0, kMaxRatio = 100.0;

@@ -21,6 +21,7 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 }  // namespace
 
 int run_fit(const FitOptions& o) {
+  const auto t_start = Clock::now();
   auto say = [&](const std::string& s) {
     if (!o.quiet) std::fprintf(stderr, "fit: %s\n", s.c_str());
   };
@@ -66,7 +67,7 @@ int run_fit(const FitOptions& o) {
 
   if (!o.quiet) {
     std::printf("fit: %s after %d Newton iterations (%.2f s in all); results in %s\n", r.report.status.c_str(), r.report.iterations,
-                since(t0) + 0.0, display_path(dest).c_str());
+                since(t_start), display_path(dest).c_str());
   }
   if (!r.converged()) {
     std::fprintf(stderr, "torsomorph fit: the solve did not converge (%s); partial result in %s\n", r.report.status.c_str(),
