@@ -3,7 +3,7 @@
 # literature values.
 torsomorph_library(anatomy
   SOURCES rib_shape.cpp template_cache.cpp template_generator.cpp template_io.cpp template_measures.cpp template_reader.cpp
-          template_svg.cpp
+          template_svg.cpp template_vtk.cpp
           torso_template.cpp
   PUBLIC_DEPS torsomorph::meshing torsomorph::multibody torsomorph::core)
 

@@ -17,6 +17,7 @@
 #include "core/json_reader.h"
 #include "core/output_dir.h"
 #include "anatomy/template_svg.h"
+#include "anatomy/template_vtk.h"
 #include "meshing/vtk_io.h"
 
 namespace torsomorph {
@@ -52,6 +53,22 @@ void write_template(const TorsoTemplate& tpl, const fs::path& dir) {
   out.commit();
 }
 
+namespace {
+
+// A surface of the template with its name in field data (and per cell), its frame and units.
+void write_named_surface(const fs::path& file, const TriangleMesh& mesh, const std::string& array, const std::string& name,
+                         const std::string& meaning) {
+  PolyData d;
+  d.points = mesh.vertices;
+  d.triangles = mesh.triangles;
+  describe_frame(d.field_data, kTemplateFrame);
+  d.field_data.strings.push_back({array, {name}});
+  describe_array(d.field_data, array, "name", meaning);
+  write_vtp(file, d);
+}
+
+}  // namespace
+
 void write_template(const TorsoTemplate& tpl, OutputDir& out) {
   json j;
   j["format"] = "torsomorph-template/1";
@@ -64,18 +81,21 @@ void write_template(const TorsoTemplate& tpl, OutputDir& out) {
                      {"lordosis_deg", p.lordosis_deg}, {"vertebra_scale", p.vertebra_scale}, {"resolution", p.resolution},
                      {"max_tet_volume_mm3", p.max_tet_volume_mm3}};
   std::vector<PvdEntry> pvd;
+  std::vector<std::pair<std::string, std::string>> later;  // cores and regions: file, name
   json bones = json::array();
   fs::create_directories(out.file("bones"));
   for (size_t b = 0; b < tpl.bones.size(); ++b) {
     const TemplateBone& bone = tpl.bones[b];
     json e = {{"name", bone.name}, {"kind", bone.kind}, {"frame", pose_json(bone.frame)},
               {"surface", "bones/" + bone.name + ".vtp"}};
-    write_surface_vtp(out.file("bones/" + bone.name + ".vtp"), bone.surface);
+    write_named_surface(out.file("bones/" + bone.name + ".vtp"), bone.surface, "bone_name", bone.name, "the bone");
     json cores = json::array();
     for (size_t c = 0; c < bone.cores.size(); ++c) {
       const std::string file = "bones/" + bone.name + ".core" + std::to_string(c) + ".vtp";
-      write_surface_vtp(out.file(file), bone.cores[c]);
+      write_named_surface(out.file(file), bone.cores[c], "bone_name", bone.name,
+                          "the bone whose core this is (a hole of the tissue mesh moving with the bone)");
       cores.push_back(file);
+      later.push_back({file, bone.name + ".core" + std::to_string(c)});
     }
     e["cores"] = cores;
     e["anchors_mm"] = points_json(bone.anchors);
@@ -114,24 +134,21 @@ void write_template(const TorsoTemplate& tpl, OutputDir& out) {
     const TissueRegion& reg = tpl.tissue.regions[r];
     const std::string file = "regions/" + reg.name + ".vtp";
     fs::create_directories(out.file("regions"));
-    write_surface_vtp(out.file(file), reg.surface);
+    write_named_surface(out.file(file), reg.surface, "region_name", reg.name, "the cartilage region this surface encloses");
+    later.push_back({file, reg.name});
     regions.push_back({{"name", reg.name}, {"material", reg.material}, {"bones", {reg.bone_a, reg.bone_b}}, {"surface", file}});
   }
   j["regions"] = regions;
   if (tpl.tissue.mesh.num_tets() > 0) {
-    TetGrid g;
-    g.points = tpl.tissue.mesh.nodes;
-    g.tets = tpl.tissue.mesh.tets;
-    Eigen::VectorXd region = tpl.tissue.mesh.region.cast<double>();
-    Eigen::VectorXd bone(tpl.tissue.mesh.num_nodes());
-    for (int n = 0; n < bone.size(); ++n) bone(n) = tpl.tissue.node_bone[static_cast<size_t>(n)];
-    g.cell_data = {DataField::scalar("region", region, true)};
-    g.point_data = {DataField::scalar("bone", bone, true)};
-    write_vtu(out.file("tissue.vtu"), g);
-    write_surface_vtp(out.file("skin.vtp"), tpl.tissue.skin);
-    j["tissue"] = {{"mesh", "tissue.vtu"}, {"skin", "skin.vtp"}, {"node_bone_field", "bone"}, {"region_field", "region"}};
-    pvd.push_back({"tissue.vtu", 0.0, static_cast<int>(tpl.bones.size()), "tissue"});
+    write_vtu(out.file("tissue.vtu"), tissue_grid(tpl, tpl.tissue.mesh.nodes, kTemplateFrame));
+    write_named_surface(out.file("skin.vtp"), tpl.tissue.skin, "surface_name", "skin", "the outer surface of the soft tissue");
+    j["tissue"] = {{"mesh", "tissue.vtu"}, {"skin", "skin.vtp"}, {"node_bone_field", "embedded_bone_id"}, {"region_field", "region_id"}};
+    pvd.push_back({"tissue.vtu", 0.0, static_cast<int>(pvd.size()), "tissue"});
+    pvd.push_back({"skin.vtp", 0.0, static_cast<int>(pvd.size()), "skin"});
   }
+  for (const auto& [file, name] : later) pvd.push_back({file, 0.0, static_cast<int>(pvd.size()), name});
+  write_vtp(out.file("landmarks.vtp"), landmarks_polydata(template_landmarks(tpl, "template"), kTemplateFrame));
+  pvd.push_back({"landmarks.vtp", 0.0, static_cast<int>(pvd.size()), "landmarks"});
   out.write("template.json", j.dump(1) + "\n");
   out.write("anatomy.json", measures_json(measure_template(tpl)).dump(2) + "\n");
   write_pvd(out.file("template.pvd"), pvd);

@@ -252,10 +252,12 @@ TorsoTemplate template_from_json(const std::string& text, const std::string& jso
     }
     t.tissue.mesh.nodes = g.points;
     t.tissue.mesh.tets = g.tets;
-    const DataField* region = g.cell_field(tj.contains("region_field") ? rd.text(tj["region_field"], "tissue.region_field") : "region");
-    const DataField* bone = g.point_field(tj.contains("node_bone_field") ? rd.text(tj["node_bone_field"], "tissue.node_bone_field") : "bone");
-    if (!region) throw InputError(vname, "tissue.region_field", "cell data 'region' is missing");
-    if (!bone) throw InputError(vname, "tissue.node_bone_field", "point data 'bone' is missing");
+    const std::string region_name = tj.contains("region_field") ? rd.text(tj["region_field"], "tissue.region_field") : "region";
+    const std::string bone_name = tj.contains("node_bone_field") ? rd.text(tj["node_bone_field"], "tissue.node_bone_field") : "bone";
+    const DataField* region = g.cell_field(region_name);
+    const DataField* bone = g.point_field(bone_name);
+    if (!region) throw InputError(vname, "tissue.region_field", "cell data '" + region_name + "' is missing");
+    if (!bone) throw InputError(vname, "tissue.node_bone_field", "point data '" + bone_name + "' is missing");
     if (region->values.cols() != g.tets.cols() || bone->values.cols() != g.points.cols()) {
       throw InputError(vname, "tissue", "the region and bone fields do not match the mesh");
     }

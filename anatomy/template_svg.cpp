@@ -15,6 +15,8 @@ std::string colour(const std::string& kind) {
   if (kind == "rib") return "#d7191c";
   return "#666666";
 }
+constexpr const char* kCartilageColour = "#7b3294";
+constexpr const char* kSkinColour = "#e8a0a0";
 }  // namespace
 
 Eigen::Vector2d svg_projection(const Eigen::Vector3d& p, bool frontal) {
@@ -27,7 +29,30 @@ std::string template_svg(const TorsoTemplate& tpl, bool frontal) {
   SvgCanvas svg;
   svg.title(frontal ? "template, frontal view (patient's left on the right)" : "template, sagittal view (anterior on the left)");
   draw_template(svg, tpl, frontal);
+  svg.legend(template_legend(tpl));
+  orient(svg, frontal);
   return svg.str(20.0, 2.0);
+}
+
+std::vector<SvgLegendEntry> template_legend(const TorsoTemplate& tpl) {
+  std::vector<SvgLegendEntry> l;
+  std::vector<std::string> kinds;
+  for (const TemplateBone& b : tpl.bones) {
+    if (std::find(kinds.begin(), kinds.end(), b.kind) == kinds.end()) kinds.push_back(b.kind);
+  }
+  const std::pair<const char*, const char*> names[] = {{"vertebra", "vertebrae"}, {"rib", "ribs"}, {"sternum", "sternum"}, {"pelvis", "pelvis"}};
+  for (const auto& [kind, label] : names) {
+    if (std::find(kinds.begin(), kinds.end(), kind) != kinds.end()) l.push_back({colour(kind), label, "area"});
+  }
+  if (!tpl.tissue.regions.empty()) l.push_back({kCartilageColour, "costal cartilage", "area"});
+  if (tpl.tissue.skin.num_triangles() > 0) l.push_back({kSkinColour, "skin", "area"});
+  if (!tpl.landmarks.empty()) l.push_back({"#000000", "landmarks: vertebral body centres, rib heads, pelvis, sternum", "dot"});
+  return l;
+}
+
+void orient(SvgCanvas& svg, bool frontal) {
+  if (frontal) svg.orientation("R", "L", "superior");
+  else svg.orientation("A", "P", "superior");
 }
 
 void draw_template(SvgCanvas& svg, const TorsoTemplate& tpl, bool frontal) {
@@ -42,7 +67,7 @@ void draw_template(SvgCanvas& svg, const TorsoTemplate& tpl, bool frontal) {
   if (tpl.tissue.skin.num_triangles() > 0) {
     const TriangleMesh& m = tpl.tissue.skin;
     for (int t = 0; t < m.num_triangles(); ++t) {
-      svg.polygon({project(m.corner(t, 0)), project(m.corner(t, 1)), project(m.corner(t, 2))}, "#e8a0a0", 0.04);
+      svg.polygon({project(m.corner(t, 0)), project(m.corner(t, 1)), project(m.corner(t, 2))}, kSkinColour, 0.04);
     }
   }
   for (const auto& [depth, b] : order) {
@@ -56,7 +81,7 @@ void draw_template(SvgCanvas& svg, const TorsoTemplate& tpl, bool frontal) {
   for (const TissueRegion& r : tpl.tissue.regions) {
     const TriangleMesh& m = r.surface;
     for (int t = 0; t < m.num_triangles(); ++t) {
-      svg.polygon({project(m.corner(t, 0)), project(m.corner(t, 1)), project(m.corner(t, 2))}, "#7b3294", 0.10);
+      svg.polygon({project(m.corner(t, 0)), project(m.corner(t, 1)), project(m.corner(t, 2))}, kCartilageColour, 0.10);
     }
   }
   for (const Landmark& l : tpl.landmarks) {

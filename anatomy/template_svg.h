@@ -5,6 +5,7 @@
 #include <string>
 
 #include "anatomy/torso_template.h"
+#include "core/svg.h"
 
 namespace torsomorph {
 
@@ -13,9 +14,12 @@ namespace torsomorph {
 /// on the image left), triangles filled per bone kind, with the skin outline if present.
 std::string template_svg(const TorsoTemplate& tpl, bool frontal);
 
-class SvgCanvas;
 /// Draws the template's bones (and skin, cartilage, landmark dots) into a canvas.
 void draw_template(SvgCanvas& svg, const TorsoTemplate& tpl, bool frontal);
+/// The legend of draw_template's colours for what `tpl` holds.
+std::vector<SvgLegendEntry> template_legend(const TorsoTemplate& tpl);
+/// The direction labels of a view: frontal R | L, sagittal A | P, superior up.
+void orient(SvgCanvas& svg, bool frontal);
 /// The projection used by the drawings: frontal (x, y); sagittal (-z, y).
 Eigen::Vector2d svg_projection(const Eigen::Vector3d& p, bool frontal);
 

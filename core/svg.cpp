@@ -150,6 +150,18 @@ std::string SvgCanvas::str(double margin, double ppm) const {
   if (lo.x() > hi.x()) lo = hi = Eigen::Vector2d::Zero();
   lo -= Eigen::Vector2d::Constant(margin);
   hi += Eigen::Vector2d::Constant(margin);
+  const double font = std::max(4.0, 0.3 * margin);
+  const double right_edge = hi.x();  // of the drawing, before the legend's column
+  if (!orientation_.empty()) {
+    lo.x() -= 1.5 * font;
+    hi.x() += 1.5 * font;
+    lo.x() -= 1.5 * font;
+  }
+  size_t longest = 0;
+  for (const SvgLegendEntry& e : legend_) longest = std::max(longest, e.label.size());
+  const double legend_x = hi.x() + 0.5 * font;
+  const double lf = 0.75 * font;  // legend font
+  if (!legend_.empty()) hi.x() += 0.55 * lf * static_cast<double>(longest) + 3.0 * lf;
   const double w = hi.x() - lo.x(), h = hi.y() - lo.y();
   std::ostringstream s;
   s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -158,9 +170,39 @@ std::string SvgCanvas::str(double margin, double ppm) const {
     << "<rect x=\"" << lo.x() << "\" y=\"" << -hi.y() << "\" width=\"" << w << "\" height=\"" << h
     << "\" fill=\"white\"/>\n";
   for (const auto& item : items_) s << item << '\n';
+  auto label = [&](double x, double y, const std::string& text, const char* anchor, double size) {
+    s << "<text x=\"" << x << "\" y=\"" << y << "\" font-family=\"sans-serif\" font-size=\"" << size
+      << "\" font-weight=\"bold\" text-anchor=\"" << anchor << "\" fill=\"#222\">" << escape(text) << "</text>\n";
+  };
+  if (orientation_.size() == 3) {
+    const double mid = -0.5 * (lo.y() + hi.y());
+    label(lo.x() + 0.8 * font, mid, orientation_[0], "middle", 1.5 * font);
+    label(right_edge + 0.7 * font, mid, orientation_[1], "middle", 1.5 * font);
+    const double cx = lo.x() + 0.8 * font, top = mid - 4.5 * font;
+    s << "<path d=\"M " << cx << ' ' << top + 1.6 * font << " L " << cx << ' ' << top << " M " << cx - 0.4 * font << ' '
+      << top + 0.5 * font << " L " << cx << ' ' << top << " L " << cx + 0.4 * font << ' ' << top + 0.5 * font
+      << "\" stroke=\"#222\" stroke-width=\"" << 0.12 * font << "\" fill=\"none\"/>\n";
+    label(lo.x() + 0.1 * font, top - 0.4 * font, orientation_[2], "start", 0.7 * font);
+  }
+  for (size_t i = 0; i < legend_.size(); ++i) {
+    const SvgLegendEntry& e = legend_[i];
+    const double y = -hi.y() + 1.2 * margin + 1.4 * lf * static_cast<double>(i);
+    if (e.shape == "dot") {
+      s << "<circle cx=\"" << legend_x + 0.5 * lf << "\" cy=\"" << y - 0.3 * lf << "\" r=\"" << 0.3 * lf << "\" fill=\"" << e.colour
+        << "\"/>\n";
+    } else if (e.shape == "line") {
+      s << "<line x1=\"" << legend_x << "\" y1=\"" << y - 0.3 * lf << "\" x2=\"" << legend_x + lf << "\" y2=\"" << y - 0.3 * lf
+        << "\" stroke=\"" << e.colour << "\" stroke-width=\"" << 0.15 * lf << "\"/>\n";
+    } else if (e.shape == "area") {
+      s << "<rect x=\"" << legend_x << "\" y=\"" << y - 0.8 * lf << "\" width=\"" << lf << "\" height=\"" << lf * 0.8 << "\" fill=\""
+        << e.colour << "\" fill-opacity=\"0.6\"/>\n";
+    }
+    s << "<text x=\"" << legend_x + 1.5 * lf << "\" y=\"" << y << "\" font-family=\"sans-serif\" font-size=\"" << lf
+      << "\" fill=\"#222\">" << escape(e.label) << "</text>\n";
+  }
   if (!title_.empty()) {
     s << "<text x=\"" << lo.x() + 0.25 * margin << "\" y=\"" << -hi.y() + 0.5 * margin
-      << "\" font-family=\"sans-serif\" font-size=\"" << std::max(4.0, 0.3 * margin) << "\" fill=\"#222\">"
+      << "\" font-family=\"sans-serif\" font-size=\"" << font << "\" fill=\"#222\">"
       << escape(title_) << "</text>\n";
   }
   s << "</svg>\n";

@@ -16,6 +16,14 @@ bool image_size(const std::string& file, int& width, int& height);
 /// The file as a data URI (base64), with the MIME type of its PNG or JPEG header.
 std::string data_uri(const std::string& file);
 
+/// An entry of a picture's legend: a swatch ("area", "line", "dot", or "none" for a note)
+/// of a colour and its label.
+struct SvgLegendEntry {
+  std::string colour;
+  std::string label;
+  std::string shape = "area";
+};
+
 class SvgCanvas {
  public:
   void polyline(const std::vector<Eigen::Vector2d>& points, const std::string& stroke, double width_mm,
@@ -31,6 +39,11 @@ class SvgCanvas {
   void image(const std::string& href, const Eigen::Vector2d& top_left, const Eigen::Vector2d& size, bool mirror = false);
   /// Title written at the top left.
   void title(const std::string& s) { title_ = s; }
+  /// A legend, drawn in a column right of the shapes.
+  void legend(std::vector<SvgLegendEntry> entries) { legend_ = std::move(entries); }
+  /// Direction labels at the middle of the left and right edges and an arrow with a label
+  /// at the top (e.g. "R", "L", "superior"): where the patient's sides are in the picture.
+  void orientation(std::string left, std::string right, std::string up) { orientation_ = {std::move(left), std::move(right), std::move(up)}; }
   /// The SVG document, `margin_mm` around the shapes, `pixels_per_mm` for its size.
   std::string str(double margin_mm = 20.0, double pixels_per_mm = 2.0) const;
 
@@ -38,6 +51,8 @@ class SvgCanvas {
   void extend(const Eigen::Vector2d& p);
   std::vector<std::string> items_;
   std::string title_;
+  std::vector<SvgLegendEntry> legend_;
+  std::vector<std::string> orientation_;
   Eigen::Vector2d lo_ = Eigen::Vector2d::Constant(1e300), hi_ = Eigen::Vector2d::Constant(-1e300);
 };
 

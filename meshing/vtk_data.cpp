@@ -6,8 +6,9 @@ namespace torsomorph {
 
 namespace {
 
-const DataField* find(const std::vector<DataField>& fields, const std::string& name) {
-  for (const DataField& f : fields) {
+template <class Field>
+const Field* find(const std::vector<Field>& fields, const std::string& name) {
+  for (const Field& f : fields) {
     if (f.name == name) return &f;
   }
   return nullptr;
@@ -30,5 +31,11 @@ const DataField* PolyData::point_field(const std::string& name) const { return f
 const DataField* PolyData::cell_field(const std::string& name) const { return find(cell_data, name); }
 const DataField* TetGrid::point_field(const std::string& name) const { return find(point_data, name); }
 const DataField* TetGrid::cell_field(const std::string& name) const { return find(cell_data, name); }
+const StringField* PolyData::point_string(const std::string& name) const { return find(point_strings, name); }
+const StringField* PolyData::cell_string(const std::string& name) const { return find(cell_strings, name); }
+const StringField* TetGrid::point_string(const std::string& name) const { return find(point_strings, name); }
+const StringField* TetGrid::cell_string(const std::string& name) const { return find(cell_strings, name); }
+const StringField* FieldData::string(const std::string& name) const { return find(strings, name); }
+const DataField* FieldData::number(const std::string& name) const { return find(numbers, name); }
 
 }  // namespace torsomorph

@@ -9,6 +9,7 @@
 #include <vtkCellData.h>
 #include <vtkCleanPolyData.h>
 #include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
 #include <vtkIdList.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
@@ -19,6 +20,7 @@
 #include <vtkPolyData.h>
 #include <vtkSTLReader.h>
 #include <vtkSmartPointer.h>
+#include <vtkStringArray.h>
 #include <vtkTriangleFilter.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLPolyDataReader.h>
@@ -55,6 +57,32 @@ vtkSmartPointer<vtkDataArray> to_vtk(const DataField& f, int expected_count, con
     for (int c = 0; c < f.components(); ++c) a->SetComponent(i, c, f.values(c, i));
   }
   return a;
+}
+
+vtkSmartPointer<vtkStringArray> to_vtk_strings(const StringField& f, int expected_count, const std::string& where) {
+  if (expected_count >= 0 && f.count() != expected_count) {
+    throw std::invalid_argument(where + ": field '" + f.name + "' has " + std::to_string(f.count()) + " values, expected " +
+                                std::to_string(expected_count));
+  }
+  auto a = vtkSmartPointer<vtkStringArray>::New();
+  a->SetName(f.name.c_str());
+  a->SetNumberOfValues(f.count());
+  for (int i = 0; i < f.count(); ++i) a->SetValue(i, f.values[static_cast<size_t>(i)]);
+  return a;
+}
+
+std::vector<StringField> strings_from_vtk(vtkFieldData* data) {
+  std::vector<StringField> out;
+  if (!data) return out;
+  for (int k = 0; k < data->GetNumberOfArrays(); ++k) {
+    auto* a = vtkStringArray::SafeDownCast(data->GetAbstractArray(k));
+    if (!a) continue;
+    StringField f;
+    f.name = a->GetName() ? a->GetName() : "";
+    for (vtkIdType i = 0; i < a->GetNumberOfValues(); ++i) f.values.push_back(a->GetValue(i));
+    out.push_back(std::move(f));
+  }
+  return out;
 }
 
 std::vector<DataField> from_vtk(vtkFieldData* data) {
@@ -98,19 +126,35 @@ void require_readable(const fs::path& file) {
   if (!fs::is_regular_file(file)) throw std::invalid_argument(file.string() + ": not a regular file");
 }
 
-// Attaches the fields and writes the data set with an XML writer in appended raw binary.
-template <class Writer>
-void write_xml(const fs::path& file, vtkDataSet* data, const std::vector<DataField>& point_data,
-               const std::vector<DataField>& cell_data, int num_points, int num_cells) {
+// Attaches the arrays of `d` (a PolyData or a TetGrid) and writes the data set with an XML
+// writer in appended raw binary.
+template <class Writer, class Data>
+void write_xml(const fs::path& file, vtkDataSet* data, const Data& d, int num_points, int num_cells) {
   const std::string where = file.string();
-  for (const DataField& f : point_data) data->GetPointData()->AddArray(to_vtk(f, num_points, where));
-  for (const DataField& f : cell_data) data->GetCellData()->AddArray(to_vtk(f, num_cells, where));
+  for (const DataField& f : d.point_data) data->GetPointData()->AddArray(to_vtk(f, num_points, where));
+  for (const DataField& f : d.cell_data) data->GetCellData()->AddArray(to_vtk(f, num_cells, where));
+  for (const StringField& f : d.point_strings) data->GetPointData()->AddArray(to_vtk_strings(f, num_points, where));
+  for (const StringField& f : d.cell_strings) data->GetCellData()->AddArray(to_vtk_strings(f, num_cells, where));
+  vtkNew<vtkFieldData> field;
+  for (const DataField& f : d.field_data.numbers) field->AddArray(to_vtk(f, f.count(), where));
+  for (const StringField& f : d.field_data.strings) field->AddArray(to_vtk_strings(f, -1, where));
+  if (field->GetNumberOfArrays() > 0) data->SetFieldData(field);
   vtkNew<Writer> writer;
   writer->SetFileName(file.c_str());
   writer->SetInputData(data);
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();
   if (writer->Write() != 1) throw std::runtime_error(where + ": could not be written");
+}
+
+template <class Data>
+void read_arrays(vtkDataSet* data, Data& d) {
+  d.point_data = from_vtk(data->GetPointData());
+  d.cell_data = from_vtk(data->GetCellData());
+  d.point_strings = strings_from_vtk(data->GetPointData());
+  d.cell_strings = strings_from_vtk(data->GetCellData());
+  d.field_data.numbers = from_vtk(data->GetFieldData());
+  d.field_data.strings = strings_from_vtk(data->GetFieldData());
 }
 
 std::string extension(const fs::path& file) {
@@ -202,7 +246,7 @@ void write_vtp(const fs::path& file, const PolyData& d) {
     }
     poly->SetPolys(polys);
   }
-  write_xml<vtkXMLPolyDataWriter>(file, poly, d.point_data, d.cell_data, static_cast<int>(d.points.cols()), d.num_cells());
+  write_xml<vtkXMLPolyDataWriter>(file, poly, d, static_cast<int>(d.points.cols()), d.num_cells());
 }
 
 PolyData read_vtp(const fs::path& file) {
@@ -228,8 +272,7 @@ PolyData read_vtp(const fs::path& file) {
     if (ids->GetNumberOfIds() != 3) throw std::invalid_argument(file.string() + ": polygon " + std::to_string(i) + " is not a triangle");
     d.triangles.col(i) = Eigen::Vector3i(int(ids->GetId(0)), int(ids->GetId(1)), int(ids->GetId(2)));
   }
-  d.point_data = from_vtk(poly->GetPointData());
-  d.cell_data = from_vtk(poly->GetCellData());
+  read_arrays(poly, d);
   return d;
 }
 
@@ -252,8 +295,7 @@ void write_vtu(const fs::path& file, const TetGrid& g) {
     const vtkIdType ids[4] = {g.tets(0, t), g.tets(1, t), g.tets(2, t), g.tets(3, t)};
     grid->InsertNextCell(VTK_TETRA, 4, ids);
   }
-  write_xml<vtkXMLUnstructuredGridWriter>(file, grid, g.point_data, g.cell_data, static_cast<int>(g.points.cols()),
-                                          static_cast<int>(g.tets.cols()));
+  write_xml<vtkXMLUnstructuredGridWriter>(file, grid, g, static_cast<int>(g.points.cols()), static_cast<int>(g.tets.cols()));
 }
 
 TetGrid read_vtu(const fs::path& file) {
@@ -275,8 +317,7 @@ TetGrid read_vtu(const fs::path& file) {
     grid->GetCellPoints(c, ids);
     for (int k = 0; k < 4; ++k) g.tets(k, c) = static_cast<int>(ids->GetId(k));
   }
-  g.point_data = from_vtk(grid->GetPointData());
-  g.cell_data = from_vtk(grid->GetCellData());
+  read_arrays(grid, g);
   return g;
 }
 

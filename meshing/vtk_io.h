@@ -28,6 +28,25 @@ struct DataField {
   static DataField vectors(std::string name, const Eigen::Matrix3Xd& v);
 };
 
+/// A named array of strings (names of bones, targets, regions), one per point or cell, or
+/// any number as field data. Written as a vtkStringArray.
+struct StringField {
+  std::string name;
+  std::vector<std::string> values;
+
+  int count() const { return static_cast<int>(values.size()); }
+};
+
+/// Arrays of a whole data set (VTK field data): any number of values, no point or cell
+/// association (name tables, units, the coordinate frame).
+struct FieldData {
+  std::vector<DataField> numbers;
+  std::vector<StringField> strings;
+
+  const StringField* string(const std::string& name) const;
+  const DataField* number(const std::string& name) const;
+};
+
 /// Points with optional vertex, line and triangle cells (cells ordered vertices, lines,
 /// triangles, as VTK orders them in a vtkPolyData).
 struct PolyData {
@@ -37,10 +56,15 @@ struct PolyData {
   Eigen::Matrix3Xi triangles;
   std::vector<DataField> point_data;
   std::vector<DataField> cell_data;
+  std::vector<StringField> point_strings;
+  std::vector<StringField> cell_strings;
+  FieldData field_data;
 
   int num_cells() const;
   const DataField* point_field(const std::string& name) const;
   const DataField* cell_field(const std::string& name) const;
+  const StringField* point_string(const std::string& name) const;
+  const StringField* cell_string(const std::string& name) const;
 };
 
 /// A tetrahedral mesh with data, as written to and read from a VTU file.
@@ -49,9 +73,14 @@ struct TetGrid {
   Eigen::Matrix4Xi tets;
   std::vector<DataField> point_data;
   std::vector<DataField> cell_data;
+  std::vector<StringField> point_strings;
+  std::vector<StringField> cell_strings;
+  FieldData field_data;
 
   const DataField* point_field(const std::string& name) const;
   const DataField* cell_field(const std::string& name) const;
+  const StringField* point_string(const std::string& name) const;
+  const StringField* cell_string(const std::string& name) const;
 };
 
 /// Reads a closed or open triangle surface from .stl, .obj or .vtp (chosen by extension);

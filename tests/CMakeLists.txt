@@ -20,7 +20,7 @@ torsomorph_test(meshing_tests
   DEPS torsomorph::meshing)
 torsomorph_test(anatomy_tests
   SOURCES anatomy/literature_test.cpp anatomy/template_cache_test.cpp anatomy/template_generator_test.cpp anatomy/template_io_test.cpp
-          anatomy/template_measures_test.cpp
+          anatomy/template_measures_test.cpp anatomy/template_vtk_test.cpp
   DEPS torsomorph::anatomy)
 torsomorph_test(fixtures_tests
   SOURCES fixtures/soft_block_test.cpp fixtures/spine_chain_test.cpp
@@ -39,6 +39,12 @@ foreach(t core_tests anatomy_tests fixtures_tests)
 endforeach()
 target_compile_definitions(experiments_tests PRIVATE TORSOMORPH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
                                                    TORSOMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The outputs opened in ParaView itself (pvbatch from Debian's ParaView, made available by
+# scripts/setup through scripts/paraview); skipped, saying why, where it cannot run.
+add_test(NAME ParaView.OpensTheFitAndTheTemplateAndRendersViewPy
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/paraview/run" "$<TARGET_FILE:torsomorph>" "${PROJECT_BINARY_DIR}/paraview-test")
+set_tests_properties(ParaView.OpensTheFitAndTheTemplateAndRendersViewPy PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 
 # The parsers' fuzz targets (tests/fuzz, built with clang by the top-level CMakeLists), each
 # run for TORSOMORPH_FUZZ_SECONDS on its seeds and kept regression inputs.

@@ -27,8 +27,10 @@ std::string draw(const SpineChain& chain, const Configuration& solved, bool fron
     return frontal ? Eigen::Vector2d(1e3 * p.x(), 1e3 * p.y()) : Eigen::Vector2d(-1e3 * p.z(), 1e3 * p.y());
   };
   SvgCanvas svg;
-  svg.title(frontal ? "frontal: rest (grey), solved (green), targets (red)"
-                    : "sagittal: rest (grey), solved (green), targets (red)");
+  svg.title(frontal ? "frontal view of the spine chain" : "sagittal view of the spine chain");
+  svg.legend({{"#999999", "rest", "line"}, {"#1a9641", "solved: centres and endplate axes", "line"}, {"#d7191c", "targets", "line"}});
+  if (frontal) svg.orientation("R", "L", "superior");
+  else svg.orientation("A", "P", "superior");
   std::vector<Eigen::Vector2d> rest, fit;
   for (int i = 0; i < solved.num_bodies(); ++i) {
     rest.push_back(project(chain.rest.body(i).t));

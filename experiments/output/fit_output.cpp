@@ -12,6 +12,7 @@
 #include "experiments/output/model_output.h"
 #include "experiments/output/solver_json.h"
 #include "meshing/vtk_io.h"
+#include "experiments/output/view_script.h"
 
 namespace torsomorph {
 
@@ -32,6 +33,9 @@ std::string fixed(double v, int d = 1) {
   return b;
 }
 
+constexpr const char* kAnnotatedColour = "#e7298a";
+constexpr const char* kTargetColour = "#1a9641";
+
 std::string convex(int side) { return side > 0 ? "left" : (side < 0 ? "right" : "none"); }
 
 }  // namespace
@@ -40,79 +44,48 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
   const auto t0 = Clock::now();
   const TorsoModel& model = *r.model;
   std::vector<std::string> assumptions = r.assumptions;
-  std::vector<TriangleMesh> rest_surfaces;
-  std::vector<Pose> rest_poses;
-  for (const TemplateBone& b : r.placed.bones) {
-    TriangleMesh m = b.surface;
-    m.vertices *= kM;
-    rest_surfaces.push_back(m);
-    rest_poses.push_back(Pose{b.frame.R, kM * b.frame.t});
+  // Named points: the annotated centres (z from the model where the sagittal view lacks
+  // them), the targets, then the template's landmarks on the fitted model.
+  std::vector<NamedPoint> points;
+  for (const std::string& level : r.input.levels()) {
+    const auto v = r.targets.vertebrae.find(level);
+    if (v == r.targets.vertebrae.end() || !(v->second.frontal || v->second.sagittal)) continue;
+    const bool both = v->second.frontal && v->second.sagittal;
+    points.push_back({level + ".center", both ? "annotated" : (v->second.frontal ? "annotated_frontal_only" : "annotated_sagittal_only"), level,
+                      v->second.position});
   }
-  PolyData bones = bones_polydata(rest_surfaces, rest_poses, r.solution);
-  write_vtp(out.file("bones.vtp"), bones);
-  std::vector<PvdEntry> pvd = {{"bones.vtp", 0.0, 0, "bones"}};
-  if (model.tissue()) {
-    write_vtu(out.file("tissue.vtu"), tissue_grid(*model.tissue(), r.solution));
-    pvd.push_back({"tissue.vtu", 0.0, 1, "tissue"});
+  if (r.targets.pelvis.s1) points.push_back({"pelvis.S1", r.targets.pelvis.s1_sagittal ? "annotated" : "annotated_frontal_only", "pelvis", *r.targets.pelvis.s1});
+  for (int i = 0; i < model.targets().size(); ++i) {
+    const auto& e = model.targets().element(i);
+    const std::string bone = e.a.body >= 0 && e.a.body < static_cast<int>(r.placed.bones.size()) ? r.placed.bones[static_cast<size_t>(e.a.body)].name : "";
+    points.push_back({e.name, "target", bone, e.b.X_BF.t / kM});
   }
-  {
-    // Targets: one line per spring from the fitted frame to its target, and both points.
-    PolyData d;
-    const int n = model.targets().size();
-    d.points.resize(3, 2 * n);
-    d.lines.resize(2, n);
-    Eigen::Matrix3Xd axis_y(3, 2 * n);
-    Eigen::VectorXd kind(2 * n), terr(n), rerr(n);
-    for (int i = 0; i < n; ++i) {
-      const auto& e = model.targets().element(i);
-      const Pose fitted = body_pose(r.solution, e.a.body) * e.a.X_BF;
-      const Pose target = e.b.X_BF;
-      d.points.col(2 * i) = target.t / kM;
-      d.points.col(2 * i + 1) = fitted.t / kM;
-      axis_y.col(2 * i) = target.R.col(1);
-      axis_y.col(2 * i + 1) = fitted.R.col(1);
-      kind(2 * i) = 0;
-      kind(2 * i + 1) = 1;
-      d.lines.col(i) = Eigen::Vector2i(2 * i, 2 * i + 1);
-      const Vector6d res = model.targets().residual(r.solution, i);
-      terr(i) = res.head<3>().norm() / kM;
-      rerr(i) = res.tail<3>().norm() / kDeg;
-    }
-    d.point_data = {DataField::scalar("fitted", kind, true), DataField::vectors("superior_axis", axis_y)};
-    d.cell_data = {DataField::scalar("translation_error_mm", terr), DataField::scalar("rotation_error_deg", rerr)};
-    write_vtp(out.file("targets.vtp"), d);
-    pvd.push_back({"targets.vtp", 0.0, 2, "targets"});
-  }
-  {
-    PolyData d;
-    const int n = model.joints().size();
-    d.points.resize(3, n);
-    d.vertex_cells = true;
-    Eigen::VectorXd energy(n), trans(n), rot(n);
-    for (int i = 0; i < n; ++i) {
-      d.points.col(i) = world_pose(r.solution, model.joints().element(i).a).t / kM;
-      energy(i) = model.joints().element_energy(r.solution, i);
-      const Vector6d res = model.joints().residual(r.solution, i);
-      trans(i) = res.head<3>().norm() / kM;
-      rot(i) = res.tail<3>().norm() / kDeg;
-    }
-    d.point_data = {DataField::scalar("energy_J", energy), DataField::scalar("translation_mm", trans),
-                    DataField::scalar("rotation_deg", rot)};
-    d.cell_data = {DataField::scalar("energy_J", energy)};
-    write_vtp(out.file("joints.vtp"), d);
-    pvd.push_back({"joints.vtp", 0.0, 3, "joints"});
-  }
+  std::vector<PvdEntry> pvd = write_model_files(model, r.solution, points, kCaseFrame, [&](const std::string& f) { return out.file(f); });
   write_pvd(out.file("model.pvd"), pvd);
   out.write("convergence.csv", convergence_csv(r.report));
 
-  // Pictures: the fitted bones with the annotated centres (red) and target frames (green).
+  out.write("view.py", kViewScript);
+  out.write("convergence.svg", convergence_svg(r.report, "Newton convergence of the fit" + (r.input.id.empty() ? "" : " of " + r.input.id) +
+                                                              (r.relaxation ? " (dynamic relaxation: its final Newton polish)" : "")));
+
+  // Pictures: the fitted bones, the deformed skin and cartilage, the annotated centres and
+  // the target frames' superior axes.
+  TorsoTemplate drawn = r.moved;
+  if (const EmbeddedTissue* tissue = model.tissue()) {
+    const Eigen::Matrix3Xd nodes = tissue->node_positions(r.solution) / kM;
+    const PolyData skin = tissue_surface(model.template_data(), nodes, TissueSurface::skin, kCaseFrame);
+    const PolyData cartilage = tissue_surface(model.template_data(), nodes, TissueSurface::cartilage, kCaseFrame);
+    drawn.tissue.skin = TriangleMesh{skin.points, skin.triangles};
+    if (cartilage.triangles.cols() > 0) drawn.tissue.regions.push_back({"costal_cartilage", 1, "", "", TriangleMesh{cartilage.points, cartilage.triangles}});
+  }
   for (bool frontal : {true, false}) {
     SvgCanvas svg;
-    svg.title(std::string(frontal ? "frontal" : "sagittal") + " view of the fit: bones, targets (green), annotated centres (red)" +
-              (r.report.converged ? "" : " - NOT CONVERGED"));
+    svg.title(std::string(frontal ? "frontal" : "sagittal") + " view of the fit" + (r.input.id.empty() ? "" : " of " + r.input.id) +
+              (model.tissue() ? "" : " (no soft tissue)") + (r.report.converged ? "" : " - NOT CONVERGED"));
     // The radiograph behind, when the case names one: pixel (u, v) lands on the model
     // point the targets were built with.
     const RadiographCalibration* cal = frontal ? &r.input.frontal : (r.input.sagittal ? &*r.input.sagittal : nullptr);
+    bool radiograph = false;
     if (cal && !cal->image.empty()) {
       const fs::path img = fs::absolute(r.input.path).parent_path() / cal->image;
       int w = 0, h = 0;
@@ -122,19 +95,26 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
         const bool mirror = frontal ? cal->direction < 0 : cal->direction > 0;
         const double top = frontal ? 0.0 : r.targets.sagittal_offset_mm;
         svg.image(data_uri(img.string()), Eigen::Vector2d(mirror ? -w * s : 0.0, top), Eigen::Vector2d(w * s, h * s), mirror);
+        radiograph = true;
       } else {
         assumptions.push_back(std::string(frontal ? "frontal" : "sagittal") + " image " + display_path(img) +
                               " is missing or not a PNG/JPEG: drawn without it");
       }
     }
-    draw_template(svg, r.moved, frontal);
+    draw_template(svg, drawn, frontal);
     for (const auto& [level, v] : r.targets.vertebrae) {
       if (frontal ? !v.frontal : !v.sagittal) continue;
       const Eigen::Vector2d c = svg_projection(v.position, frontal);
-      svg.circle(c, 2.0, "#d7191c");
+      svg.circle(c, 2.0, kAnnotatedColour);
       const Eigen::Vector3d axis = v.R.col(frontal ? 0 : 2);
-      svg.polyline({svg_projection(v.position - 20.0 * axis, frontal), svg_projection(v.position + 20.0 * axis, frontal)}, "#1a9641", 1.0);
+      svg.polyline({svg_projection(v.position - 20.0 * axis, frontal), svg_projection(v.position + 20.0 * axis, frontal)}, kTargetColour, 1.0);
     }
+    std::vector<SvgLegendEntry> legend = template_legend(drawn);
+    legend.push_back({kAnnotatedColour, "annotated vertebral body centres", "dot"});
+    legend.push_back({kTargetColour, std::string("target orientation: the vertebra's ") + (frontal ? "left-right" : "anterior-posterior") + " axis", "line"});
+    if (radiograph) legend.push_back({"#888888", "the case's radiograph", "area"});
+    svg.legend(legend);
+    orient(svg, frontal);
     out.write(frontal ? "frontal.svg" : "sagittal.svg", svg.str(20.0, 2.0));
   }
 
@@ -203,7 +183,11 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
   // r.report.md
   std::ostringstream md;
   md << "# torsomorph fit" << (r.input.id.empty() ? "" : " of " + r.input.id) << "\n\n";
-  md << (r.report.converged ? "Converged" : "**Did not converge**") << " (" << r.report.status << ") after " << r.report.iterations
+  // "converged (scaled residual)" reads "Converged (scaled residual)"; a plain "converged" adds nothing.
+  std::string why = r.report.status;
+  if (why == "converged") why.clear();
+  else if (why.rfind("converged (", 0) == 0 && why.back() == ')') why = why.substr(11, why.size() - 12);
+  md << (r.report.converged ? "Converged" : "**Did not converge**") << (why.empty() ? "" : " (" + why + ")") << " after " << r.report.iterations
      << (r.relaxation ? " relaxation steps in " : " Newton iterations in ") << fixed(r.report.time_total, 2) << " s; "
      << (r.model->tissue() ? std::to_string(r.model->tissue()->elasticity().num_elements()) + " tetrahedra of soft tissue" : "no soft tissue")
      << ".\n\nScales: transversal " << fixed(r.scales.transversal, 3) << ", longitudinal and sagittal " << fixed(r.scales.longitudinal, 3) << ".\n\n";

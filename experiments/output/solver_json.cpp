@@ -1,6 +1,66 @@
 #include "experiments/output/solver_json.h"
 
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/svg.h"
+
 namespace torsomorph {
+
+std::string convergence_svg(const NewtonReport& report, const std::string& title) {
+  // Model units of the canvas: 160 mm for all iterations, 10 mm per decade.
+  constexpr double kY = 10.0;
+  const double final_energy = report.history.empty() ? 0.0 : report.history.back().energy;
+  auto decade = [](double v) { return std::log10(std::max(std::abs(v), 1e-300)); };
+  double lo = 1e300, hi = -1e300;
+  for (const NewtonIteration& it : report.history) {
+    for (double v : {it.energy, it.gradient_norm, it.energy - final_energy}) {
+      if (v != 0.0 && std::isfinite(v)) {
+        lo = std::min(lo, std::floor(decade(v)));
+        hi = std::max(hi, std::ceil(decade(v)));
+      }
+    }
+  }
+  if (lo > hi) lo = hi = 0.0;
+  if (hi - lo < 1.0) hi = lo + 1.0;
+  const int n = std::max(1, static_cast<int>(report.history.size()) - 1);
+  const double kX = 160.0 / n;
+  SvgCanvas svg;
+  svg.title(title);
+  auto at = [&](double i, double value) { return Eigen::Vector2d(kX * i, kY * (std::max(decade(value), lo) - lo)); };
+  const double top = kY * (hi - lo);
+  svg.polyline({{0.0, top}, {0.0, 0.0}, {kX * n, 0.0}}, "#222", 0.4);
+  for (int d = static_cast<int>(lo); d <= static_cast<int>(hi); ++d) {
+    const double y = kY * (d - lo);
+    svg.polyline({{-1.5, y}, {0.0, y}}, "#222", 0.3);
+    svg.polyline({{0.0, y}, {kX * n, y}}, "#dddddd", 0.2);
+    svg.text({-14.0, y - 1.2}, "1e" + std::to_string(d), 3.5);
+  }
+  const int every = std::max(1, n / 10);
+  for (int i = 0; i <= n; i += every) {
+    svg.polyline({{kX * i, 0.0}, {kX * i, -1.5}}, "#222", 0.3);
+    svg.text({kX * i - 1.5, -6.0}, std::to_string(i), 3.5);
+  }
+  svg.text({0.5 * kX * n - 12.0, -12.0}, "Newton iteration", 4.0);
+  const std::pair<const char*, int> series[] = {{"#d7191c", 0}, {"#fdae61", 1}, {"#2b83ba", 2}};
+  for (const auto& [colour, which] : series) {
+    std::vector<Eigen::Vector2d> line;
+    for (size_t i = 0; i < report.history.size(); ++i) {
+      const NewtonIteration& it = report.history[i];
+      const double v = which == 0 ? it.energy : (which == 1 ? it.energy - final_energy : it.gradient_norm);
+      if (!std::isfinite(v) || (which == 1 && !(v > 0.0))) continue;
+      line.push_back(at(static_cast<double>(i), v));
+      svg.circle(line.back(), 0.8, colour);
+    }
+    if (line.size() > 1) svg.polyline(line, colour, 0.5);
+  }
+  svg.legend({{"#d7191c", "energy E [J]", "line"},
+              {"#fdae61", "E minus the final energy [J]", "line"},
+              {"#2b83ba", "gradient norm (N, N m)", "line"},
+              {"", report.status + ", " + std::to_string(report.iterations) + " iterations", "none"}});
+  return svg.str(20.0, 3.0);
+}
 
 nlohmann::json to_json(const NewtonReport& r) {
   nlohmann::json j;

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Solver reports as JSON.
+/// Solver reports as JSON and as a picture.
 
 #include <nlohmann/json.hpp>
 
@@ -10,5 +10,9 @@ namespace torsomorph {
 
 nlohmann::json to_json(const NewtonReport& report);
 nlohmann::json to_json(const NewtonOptions& options);
+
+/// SVG of the energy [J] and the gradient norm per Newton iteration on a log scale, with
+/// axes, decade ticks and a legend; `title` heads it.
+std::string convergence_svg(const NewtonReport& report, const std::string& title);
 
 }  // namespace torsomorph

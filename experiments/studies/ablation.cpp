@@ -275,7 +275,8 @@ std::string ablation_chart_svg(const std::vector<ReferencedCase>& cases, const s
   }
   const double h = 80.0, group = 24.0, bar = 8.0;
   SvgCanvas svg;
-  svg.title("mean |error| [" + unit + "]: blue soft tissue, orange none");
+  svg.title("mean |error| [" + unit + "] per metric, with and without soft tissue");
+  svg.legend({{"#1f77b4", "with soft tissue", "area"}, {"#ff7f0e", "without (cartilage as joints)", "area"}, {"#222222", "whisker: one SD above the mean", "line"}});
   svg.polyline({{0.0, 0.0}, {group * std::max<size_t>(names.size(), 1), 0.0}}, "#222", 0.4);
   svg.polyline({{0.0, 0.0}, {0.0, h}}, "#222", 0.4);
   char top_label[32];

@@ -25,6 +25,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kM = 1e-3;  // metres per millimetre
+constexpr const char* kPhantomFrame =
+    "phantom frame: the virtual patient's own model space (the template's axes and origin: x patient's left, y superior, "
+    "z anterior, mm); its case file's radiographs are this frame scaled and shifted, so a fit of the case lies in the case "
+    "frame, offset from this one";
 constexpr int kLevels = 17;
 
 class Random {
@@ -497,19 +501,10 @@ void write_phantom(const Phantom& p, const OutputDir& out, const std::string& pr
   truth["curves"] = curves_json(p.truth);
   out.write(prefix + kTruthFolder + "/metrics.json", truth.dump(2) + "\n");
   out.write(prefix + kTruthFolder + "/phantom.json", p.description().dump(2) + "\n");
-  const TorsoTemplate& rest = p.model->template_data();
-  std::vector<TriangleMesh> rest_surfaces;
-  std::vector<Pose> rest_poses;
-  for (const TemplateBone& b : rest.bones) {
-    TriangleMesh m = b.surface;
-    m.vertices *= kM;
-    rest_surfaces.push_back(m);
-    rest_poses.push_back(Pose{b.frame.R, kM * b.frame.t});
-  }
   const fs::path folder = out.file(prefix + kTruthFolder);
-  write_vtp(folder / "bones.vtp", bones_polydata(rest_surfaces, rest_poses, p.solution));
-  write_vtu(folder / "tissue.vtu", tissue_grid(*p.model->tissue(), p.solution));
-  write_pvd(folder / "model.pvd", {{"bones.vtp", 0.0, 0, "bones"}, {"tissue.vtu", 0.0, 1, "tissue"}});
+  const std::vector<PvdEntry> pvd =
+      write_model_files(*p.model, p.solution, {}, kPhantomFrame, [&](const std::string& f) { return folder / f; });
+  write_pvd(folder / "model.pvd", pvd);
 }
 
 }  // namespace torsomorph

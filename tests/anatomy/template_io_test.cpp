@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "anatomy/template_generator.h"
 #include "meshing/vtk_io.h"
+#include "anatomy/template_vtk.h"
 #include "tests/scratch.h"
 
 namespace torsomorph {
@@ -30,6 +31,21 @@ TEST(TemplateIo, WritesTheFolderAndReadsItBackExactly) {
   for (const char* f : {"template.json", "anatomy.json", "template.pvd", "tissue.vtu", "skin.vtp", "frontal.svg", "sagittal.svg", "bones/T7.vtp",
                         "bones/rib_L6.vtp", "regions/cartilage_R3.vtp"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+  // template.pvd holds every part: bones, cores, tissue, skin, cartilage regions, landmarks.
+  {
+    std::ifstream pvd(dir / "template.pvd");
+    const std::string text((std::istreambuf_iterator<char>(pvd)), std::istreambuf_iterator<char>());
+    for (const char* part : {"name=\"T7\"", "name=\"tissue\"", "name=\"skin\"", "name=\"cartilage_R3\"", "name=\"landmarks\"",
+                             "file=\"bones/T7.core0.vtp\"", "file=\"landmarks.vtp\""}) {
+      EXPECT_NE(text.find(part), std::string::npos) << part;
+    }
+    const PolyData skin = read_vtp(dir / "skin.vtp");
+    ASSERT_NE(skin.field_data.string("frame"), nullptr);
+    EXPECT_EQ(skin.field_data.string("frame")->values.at(0), kTemplateFrame);
+    EXPECT_EQ(read_vtp(dir / "bones/T7.vtp").field_data.string("bone_name")->values.at(0), "T7");
+    const PolyData landmarks = read_vtp(dir / "landmarks.vtp");
+    EXPECT_EQ(landmarks.point_string("landmark_name")->count(), static_cast<int>(test::coarse_template().landmarks.size()));
   }
   const TorsoTemplate& a = test::coarse_template();
   const TorsoTemplate b = read_template(dir);

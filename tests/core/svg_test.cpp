@@ -15,5 +15,21 @@ TEST(SvgCanvas, FlipsYAndFitsTheViewBoxAroundTheShapes) {
   EXPECT_NE(s.find("a&lt;b"), std::string::npos);
 }
 
+TEST(SvgCanvas, LegendAndOrientationWidenThePictureAndAreWritten) {
+  SvgCanvas plain, marked;
+  for (SvgCanvas* c : {&plain, &marked}) c->polyline({Eigen::Vector2d(0, 0), Eigen::Vector2d(100, 200)}, "#000", 1.0);
+  marked.legend({{"#ff0000", "ribs", "area"}, {"#00ff00", "targets & axes", "line"}, {"#0000ff", "centres", "dot"}, {"", "a note", "none"}});
+  marked.orientation("R", "L", "superior");
+  const std::string a = plain.str(20.0, 1.0), b = marked.str(20.0, 1.0);
+  auto width = [](const std::string& s) { return std::stod(s.substr(s.find("width=\"") + 7)); };
+  EXPECT_GT(width(b), width(a) + 30.0) << "room for the legend and the side labels";
+  for (const char* text : {">ribs<", ">targets &amp; axes<", ">centres<", ">a note<", ">R<", ">L<", ">superior<"}) {
+    EXPECT_NE(b.find(text), std::string::npos) << text;
+  }
+  EXPECT_NE(b.find("<circle"), std::string::npos);
+  EXPECT_NE(b.find("<line"), std::string::npos);
+  EXPECT_EQ(a.find(">R<"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace torsomorph

@@ -34,6 +34,39 @@ TEST(VtkIo, SurfaceRoundTripsThroughVtpWithData) {
   fs::remove(f);
 }
 
+TEST(VtkIo, StringArraysAndFieldDataRoundTrip) {
+  PolyData d;
+  d.points = Eigen::Matrix3Xd::Random(3, 4);
+  d.vertex_cells = true;
+  d.lines.resize(2, 1);
+  d.lines.col(0) = Eigen::Vector2i(0, 3);
+  d.point_strings = {{"landmark_name", {"T1.center", "T2.center", "rib_L6.head", "name with spaces & <xml>"}}};
+  d.cell_strings = {{"what", {"a", "b", "c", "d", "line"}}};
+  d.field_data.strings = {{"bone_names", {"T1", "T2", "pelvis"}}, {"frame", {"case frame, mm"}}};
+  d.field_data.numbers = {DataField::scalar("version", Eigen::VectorXd::Constant(1, 2.0), true)};
+  const fs::path f = temp("strings.vtp");
+  write_vtp(f, d);
+  const PolyData back = read_vtp(f);
+  ASSERT_NE(back.point_string("landmark_name"), nullptr);
+  EXPECT_EQ(back.point_string("landmark_name")->values, d.point_strings[0].values);
+  ASSERT_NE(back.cell_string("what"), nullptr);
+  EXPECT_EQ(back.cell_string("what")->values, d.cell_strings[0].values);
+  ASSERT_NE(back.field_data.string("bone_names"), nullptr);
+  EXPECT_EQ(back.field_data.string("bone_names")->values, (std::vector<std::string>{"T1", "T2", "pelvis"}));
+  EXPECT_EQ(back.field_data.string("frame")->values.at(0), "case frame, mm");
+  ASSERT_NE(back.field_data.number("version"), nullptr);
+  EXPECT_EQ(back.field_data.number("version")->values(0, 0), 2.0);
+  // A string array of the wrong length is refused, naming the file and the array.
+  d.point_strings[0].values.pop_back();
+  try {
+    write_vtp(f, d);
+    ADD_FAILURE() << "a short string array was written";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("landmark_name"), std::string::npos) << e.what();
+  }
+  fs::remove(f);
+}
+
 TEST(VtkIo, ReadsAsciiStlAndObjMergingDuplicatePoints) {
   const TriangleMesh cube = box_surface(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(2.0));
   const fs::path stl = temp("cube.stl"), obj = temp("cube.obj");

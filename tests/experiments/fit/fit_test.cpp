@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <unistd.h>
@@ -15,6 +16,7 @@
 #include "experiments/case/aasce.h"
 #include "experiments/fit/fit.h"
 #include "meshing/vtk_io.h"
+#include "experiments/output/model_output.h"
 #include "tests/template_fixture.h"
 
 #include "tests/command.h"
@@ -43,6 +45,40 @@ fs::path fresh(const std::string& name) {
   return p;
 }
 
+// Every VTK file of a result folder names its frame and describes each of its arrays; the
+// target lines run from the fitted frame to the target; ids come with their names.
+void expect_self_describing(const fs::path& out) {
+  std::ifstream pvd_file(out / "model.pvd");
+  const std::string pvd((std::istreambuf_iterator<char>(pvd_file)), std::istreambuf_iterator<char>());
+  for (const char* f : {"bones.vtp", "skin.vtp", "cartilage.vtp", "targets.vtp", "joints.vtp", "landmarks.vtp"}) {
+    EXPECT_NE(pvd.find(std::string("file=\"") + f + "\""), std::string::npos) << f;
+    const PolyData d = read_vtp(out / f);
+    EXPECT_TRUE(undescribed_arrays(d).empty()) << f << ": " << undescribed_arrays(d).front();
+    ASSERT_NE(d.field_data.string("frame"), nullptr) << f;
+    EXPECT_EQ(d.field_data.string("frame")->values.at(0), kCaseFrame) << f;
+    for (const DataField& a : d.point_data) EXPECT_EQ(d.cell_field(a.name), nullptr) << f << ": " << a.name << " twice";
+  }
+  const TetGrid tissue = read_vtu(out / "tissue.vtu");
+  EXPECT_TRUE(undescribed_arrays(tissue).empty()) << undescribed_arrays(tissue).front();
+  const PolyData targets = read_vtp(out / "targets.vtp");
+  const StringField* role = targets.point_string("role_name");
+  ASSERT_NE(role, nullptr);
+  ASSERT_NE(targets.cell_string("target_name"), nullptr);
+  for (Eigen::Index i = 0; i < targets.lines.cols(); ++i) {
+    EXPECT_EQ(role->values[static_cast<size_t>(targets.lines(0, i))], "fitted");
+    EXPECT_EQ(role->values[static_cast<size_t>(targets.lines(1, i))], "target");
+  }
+  EXPECT_EQ(targets.cell_string("bone_name")->values.front(), "T1") << "in bone order, T1 first";
+  const PolyData joints = read_vtp(out / "joints.vtp");
+  for (const char* a : {"joint_name", "joint_kind", "bone_a", "bone_b"}) EXPECT_NE(joints.point_string(a), nullptr) << a;
+  const PolyData landmarks = read_vtp(out / "landmarks.vtp");
+  std::set<std::string> roles(landmarks.point_string("role_name")->values.begin(), landmarks.point_string("role_name")->values.end());
+  EXPECT_TRUE(roles.count("annotated") && roles.count("target") && roles.count("fitted")) << roles.size();
+  std::ifstream report(out / "report.md");
+  const std::string md((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(md.find("(converged)"), std::string::npos);
+}
+
 // The fitted model reproduces the annotated spine: every measured metric within a few
 // degrees or millimetres.
 void expect_reproduces_measurements(const json& m) {
@@ -58,10 +94,11 @@ TEST(Fit, RightThoracicLeftLumbarWithSoftTissueReproducesTheSpineAndWritesReadab
   const fs::path out = fresh("rtll");
   const CommandResult r = run("fit " + example("rt_ll").string() + " --quiet --resolution coarse --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* f : {"model.pvd", "bones.vtp", "tissue.vtu", "targets.vtp", "joints.vtp", "metrics.json", "report.md",
-                        "frontal.svg", "sagittal.svg", "convergence.csv"}) {
+  for (const char* f : {"model.pvd", "bones.vtp", "tissue.vtu", "skin.vtp", "cartilage.vtp", "targets.vtp", "joints.vtp", "landmarks.vtp",
+                        "metrics.json", "report.md", "frontal.svg", "sagittal.svg", "convergence.csv", "convergence.svg", "view.py"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
+  expect_self_describing(out);
   const json m = read_json(out / "metrics.json");
   expect_reproduces_measurements(m);
   for (const char* k : {"MT_Cobb_deg", "TLL_Cobb_deg", "AVT_thorax_mm", "AVT_lumbar_mm", "TK_deg", "LL_deg", "PLR_deg", "RH_8_mm",
@@ -83,9 +120,9 @@ TEST(Fit, RightThoracicLeftLumbarWithSoftTissueReproducesTheSpineAndWritesReadab
   }
   const torsomorph::TetGrid t = torsomorph::read_vtu(out / "tissue.vtu");
   EXPECT_EQ(t.tets.cols(), m["model"]["tetrahedra"].get<int>());
-  for (const char* f : {"region", "strain_energy_density", "J"}) EXPECT_NE(t.cell_field(f), nullptr) << f;
-  EXPECT_NE(t.point_field("displacement"), nullptr);
-  EXPECT_GT(t.cell_field("J")->values.minCoeff(), 0.0) << "no inverted tissue";
+  for (const char* f : {"region_id", "strain_energy_density_J_per_m3", "volume_ratio"}) EXPECT_NE(t.cell_field(f), nullptr) << f;
+  EXPECT_NE(t.point_field("displacement_mm"), nullptr);
+  EXPECT_GT(t.cell_field("volume_ratio")->values.minCoeff(), 0.0) << "no inverted tissue";
   const torsomorph::PolyData b = torsomorph::read_vtp(out / "bones.vtp");
   EXPECT_NE(b.cell_field("bone_id"), nullptr);
   EXPECT_EQ(b.cell_field("bone_id")->values.maxCoeff(), 42.0);
@@ -102,6 +139,12 @@ TEST(Fit, MissingSagittalVerticesAndDetectedCurvesWithoutSoftTissue) {
   expect_reproduces_measurements(m);
   EXPECT_FALSE(m["model"]["soft_tissue"].get<bool>());
   EXPECT_FALSE(fs::exists(out / "tissue.vtu"));
+  EXPECT_FALSE(fs::exists(out / "skin.vtp"));
+  // Without tissue the cartilage is joints, told apart by their kind.
+  const PolyData joints = read_vtp(out / "joints.vtp");
+  int cartilage = 0;
+  for (const std::string& k : joints.point_string("joint_kind")->values) cartilage += k == "costal_cartilage";
+  EXPECT_EQ(cartilage, static_cast<int>(test::coarse_template().tissue.regions.size()));
   bool detected = false;
   for (const json& c : m["case_curves"]) detected = detected || c["source"] == "detected";
   EXPECT_TRUE(detected);
