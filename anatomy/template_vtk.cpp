@@ -212,15 +212,15 @@ TetGrid tissue_grid(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm,
   return g;
 }
 
-PolyData tissue_surface(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, TissueSurface which,
-                        const std::string& frame) {
+namespace {
+
+PolyData surface_from_faces(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::vector<Face>& faces,
+                            TissueSurface which, const std::string& frame) {
   const TetMesh& m = rest.tissue.mesh;
-  if (nodes_mm.cols() != m.num_nodes()) throw std::invalid_argument("tissue_surface: one position per tissue node is needed");
   int cartilage = -1;
   for (size_t i = 0; i < rest.tissue.materials.size(); ++i) {
     if (rest.tissue.materials[i].name == "costal_cartilage") cartilage = static_cast<int>(i);
   }
-  const std::vector<Face> faces = sorted_faces(m);
   std::vector<Eigen::Vector3i> tris;
   for (size_t i = 0; i < faces.size();) {
     size_t j = i + 1;
@@ -334,6 +334,21 @@ PolyData tissue_surface(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes
     });
   }
   return d;
+}
+
+}  // namespace
+
+PolyData tissue_surface(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, TissueSurface which,
+                        const std::string& frame) {
+  if (nodes_mm.cols() != rest.tissue.mesh.num_nodes()) throw std::invalid_argument("tissue_surface: one position per tissue node is needed");
+  return surface_from_faces(rest, nodes_mm, sorted_faces(rest.tissue.mesh), which, frame);
+}
+
+std::pair<PolyData, PolyData> tissue_surfaces(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::string& frame) {
+  if (nodes_mm.cols() != rest.tissue.mesh.num_nodes()) throw std::invalid_argument("tissue_surfaces: one position per tissue node is needed");
+  const std::vector<Face> faces = sorted_faces(rest.tissue.mesh);
+  return {surface_from_faces(rest, nodes_mm, faces, TissueSurface::skin, frame),
+          surface_from_faces(rest, nodes_mm, faces, TissueSurface::cartilage, frame)};
 }
 
 PolyData landmarks_polydata(const std::vector<NamedPoint>& points, const std::string& frame) {

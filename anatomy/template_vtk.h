@@ -13,6 +13,7 @@
 ///   the name itself (`bone_name`, `region_name`, ...).
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "anatomy/torso_template.h"
@@ -56,6 +57,9 @@ TetGrid tissue_grid(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm,
 enum class TissueSurface { skin, cartilage };
 PolyData tissue_surface(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, TissueSurface which,
                         const std::string& frame);
+
+/// Both surfaces at once (one pass over the mesh's faces): skin, cartilage.
+std::pair<PolyData, PolyData> tissue_surfaces(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::string& frame);
 
 /// A named point: an anatomical landmark, an annotated centre, a target.
 struct NamedPoint {

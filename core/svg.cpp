@@ -1,6 +1,7 @@
 #include "core/svg.h"
 
 #include <algorithm>
+#include <charconv>
 #include <fstream>
 #include <iterator>
 #include <vector>
@@ -10,11 +11,20 @@ namespace torsomorph {
 
 namespace {
 // Model y up -> SVG y down: flip sign of y; the view box takes care of the offset.
-std::string pt(const Eigen::Vector2d& p) {
-  std::ostringstream s;
-  s.precision(6);
-  s << p.x() << ',' << -p.y();
-  return s.str();
+// Numbers as an ostream with precision 6 writes them (%g), without a stream per shape: the
+// drawings hold tens of thousands of triangles.
+void append(std::string& out, double v) {
+  char b[32];
+  const auto r = std::to_chars(b, b + sizeof b, v, std::chars_format::general, 6);
+  out.append(b, static_cast<size_t>(r.ptr - b));
+}
+void append_points(std::string& out, const std::vector<Eigen::Vector2d>& points) {
+  for (const auto& p : points) {
+    append(out, p.x());
+    out += ',';
+    append(out, -p.y());
+    out += ' ';
+  }
 }
 std::string escape(const std::string& in) {
   std::string out;
@@ -37,29 +47,29 @@ void SvgCanvas::extend(const Eigen::Vector2d& p) {
 void SvgCanvas::polyline(const std::vector<Eigen::Vector2d>& points, const std::string& stroke, double width,
                          double opacity) {
   if (points.empty()) return;
-  std::ostringstream s;
-  s << "<polyline fill=\"none\" stroke=\"" << stroke << "\" stroke-width=\"" << width << "\" stroke-opacity=\""
-    << opacity << "\" stroke-linejoin=\"round\" points=\"";
-  for (const auto& p : points) {
-    s << pt(p) << ' ';
-    extend(p);
-  }
-  s << "\"/>";
-  items_.push_back(s.str());
+  std::string s = "<polyline fill=\"none\" stroke=\"" + stroke + "\" stroke-width=\"";
+  append(s, width);
+  s += "\" stroke-opacity=\"";
+  append(s, opacity);
+  s += "\" stroke-linejoin=\"round\" points=\"";
+  append_points(s, points);
+  for (const auto& p : points) extend(p);
+  s += "\"/>";
+  items_.push_back(std::move(s));
 }
 
 void SvgCanvas::polygon(const std::vector<Eigen::Vector2d>& points, const std::string& fill, double opacity,
                         const std::string& stroke, double width) {
   if (points.empty()) return;
-  std::ostringstream s;
-  s << "<polygon fill=\"" << fill << "\" fill-opacity=\"" << opacity << "\" stroke=\"" << stroke
-    << "\" stroke-width=\"" << width << "\" points=\"";
-  for (const auto& p : points) {
-    s << pt(p) << ' ';
-    extend(p);
-  }
-  s << "\"/>";
-  items_.push_back(s.str());
+  std::string s = "<polygon fill=\"" + fill + "\" fill-opacity=\"";
+  append(s, opacity);
+  s += "\" stroke=\"" + stroke + "\" stroke-width=\"";
+  append(s, width);
+  s += "\" points=\"";
+  append_points(s, points);
+  for (const auto& p : points) extend(p);
+  s += "\"/>";
+  items_.push_back(std::move(s));
 }
 
 void SvgCanvas::circle(const Eigen::Vector2d& c, double r, const std::string& fill, const std::string& stroke,

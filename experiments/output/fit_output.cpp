@@ -60,8 +60,8 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
     const std::string bone = e.a.body >= 0 && e.a.body < static_cast<int>(r.placed.bones.size()) ? r.placed.bones[static_cast<size_t>(e.a.body)].name : "";
     points.push_back({e.name, "target", bone, e.b.X_BF.t / kM});
   }
-  std::vector<PvdEntry> pvd = write_model_files(model, r.solution, points, kCaseFrame, [&](const std::string& f) { return out.file(f); });
-  write_pvd(out.file("model.pvd"), pvd);
+  const ModelFiles files = write_model_files(model, r.solution, points, kCaseFrame, [&](const std::string& f) { return out.file(f); });
+  write_pvd(out.file("model.pvd"), files.pvd);
   out.write("convergence.csv", convergence_csv(r.report));
 
   out.write("view.py", kViewScript);
@@ -71,13 +71,8 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
   // Pictures: the fitted bones, the deformed skin and cartilage, the annotated centres and
   // the target frames' superior axes.
   TorsoTemplate drawn = r.moved;
-  if (const EmbeddedTissue* tissue = model.tissue()) {
-    const Eigen::Matrix3Xd nodes = tissue->node_positions(r.solution) / kM;
-    const PolyData skin = tissue_surface(model.template_data(), nodes, TissueSurface::skin, kCaseFrame);
-    const PolyData cartilage = tissue_surface(model.template_data(), nodes, TissueSurface::cartilage, kCaseFrame);
-    drawn.tissue.skin = TriangleMesh{skin.points, skin.triangles};
-    if (cartilage.triangles.cols() > 0) drawn.tissue.regions.push_back({"costal_cartilage", 1, "", "", TriangleMesh{cartilage.points, cartilage.triangles}});
-  }
+  drawn.tissue.skin = files.skin;
+  if (files.cartilage.num_triangles() > 0) drawn.tissue.regions.push_back({"costal_cartilage", 1, "", "", files.cartilage});
   for (bool frontal : {true, false}) {
     SvgCanvas svg;
     svg.title(std::string(frontal ? "frontal" : "sagittal") + " view of the fit" + (r.input.id.empty() ? "" : " of " + r.input.id) +

@@ -174,10 +174,11 @@ PolyData joints_polydata(const TorsoModel& model, const Configuration& q, const 
   return d;
 }
 
-std::vector<PvdEntry> write_model_files(const TorsoModel& model, const Configuration& q, const std::vector<NamedPoint>& extra_landmarks,
+ModelFiles write_model_files(const TorsoModel& model, const Configuration& q, const std::vector<NamedPoint>& extra_landmarks,
                                         const std::string& frame, const std::function<std::filesystem::path(const std::string&)>& file) {
   const TorsoTemplate& rest = model.template_data();
-  std::vector<PvdEntry> pvd;
+  ModelFiles written;
+  std::vector<PvdEntry>& pvd = written.pvd;
   auto add = [&](const std::string& name, const std::string& label) {
     pvd.push_back({name, 0.0, static_cast<int>(pvd.size()), label});
   };
@@ -189,10 +190,13 @@ std::vector<PvdEntry> write_model_files(const TorsoModel& model, const Configura
     add_tissue_mechanics(g, *tissue, q);
     write_vtu(file("tissue.vtu"), g);
     add("tissue.vtu", "tissue");
-    write_vtp(file("skin.vtp"), tissue_surface(rest, nodes, TissueSurface::skin, frame));
+    const auto [skin, cartilage] = tissue_surfaces(rest, nodes, frame);
+    write_vtp(file("skin.vtp"), skin);
     add("skin.vtp", "skin");
-    write_vtp(file("cartilage.vtp"), tissue_surface(rest, nodes, TissueSurface::cartilage, frame));
+    write_vtp(file("cartilage.vtp"), cartilage);
     add("cartilage.vtp", "cartilage");
+    written.skin = TriangleMesh{skin.points, skin.triangles};
+    written.cartilage = TriangleMesh{cartilage.points, cartilage.triangles};
   }
   write_vtp(file("targets.vtp"), targets_polydata(model, q, frame));
   add("targets.vtp", "targets");
@@ -202,7 +206,7 @@ std::vector<PvdEntry> write_model_files(const TorsoModel& model, const Configura
   for (const Landmark& l : moved_landmarks(rest, q)) landmarks.push_back({l.name, "fitted", l.bone, l.position});
   write_vtp(file("landmarks.vtp"), landmarks_polydata(landmarks, frame));
   add("landmarks.vtp", "landmarks");
-  return pvd;
+  return written;
 }
 
 }  // namespace torsomorph

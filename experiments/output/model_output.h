@@ -46,8 +46,12 @@ PolyData joints_polydata(const TorsoModel& model, const Configuration& q, const 
 /// The files of model.pvd for a model in configuration q: bones.vtp, tissue.vtu, skin.vtp
 /// and cartilage.vtp (with soft tissue), targets.vtp, joints.vtp and landmarks.vtp (the
 /// template's landmarks where q puts them, role "fitted", after `extra_landmarks`).
-/// `file` maps a file name to where it is written; returns the PVD entries.
-std::vector<PvdEntry> write_model_files(const TorsoModel& model, const Configuration& q, const std::vector<NamedPoint>& extra_landmarks,
+/// `file` maps a file name to where it is written.
+struct ModelFiles {
+  std::vector<PvdEntry> pvd;      ///< the entries of model.pvd
+  TriangleMesh skin, cartilage;   ///< the deformed surfaces written (empty without tissue) [mm]
+};
+ModelFiles write_model_files(const TorsoModel& model, const Configuration& q, const std::vector<NamedPoint>& extra_landmarks,
                                         const std::string& frame, const std::function<std::filesystem::path(const std::string&)>& file);
 
 }  // namespace torsomorph
