@@ -110,6 +110,7 @@ void SparseAssembler::analyze(const EnergyList& energies, const Configuration& q
   pattern_.diagonal.resize(static_cast<size_t>(n));
   pattern_.row_idx.reserve(rows.size() / 4);
   std::vector<int> seen(static_cast<size_t>(n), -1);  // column that last took this row
+  std::vector<int> where(static_cast<size_t>(n), -1);  // slot of a row in the current column
   for (int c = 0; c < n; ++c) {
     const size_t first = pattern_.row_idx.size();
     for (std::int64_t k = start[static_cast<size_t>(c)]; k < start[static_cast<size_t>(c) + 1]; ++k) {
@@ -121,21 +122,25 @@ void SparseAssembler::analyze(const EnergyList& energies, const Configuration& q
     std::sort(pattern_.row_idx.begin() + static_cast<std::ptrdiff_t>(first), pattern_.row_idx.end());
     pattern_.diagonal[static_cast<size_t>(c)] = static_cast<int>(pattern_.row_idx.size()) - 1;  // the largest row is c
     pattern_.col_ptr[static_cast<size_t>(c) + 1] = static_cast<int>(pattern_.row_idx.size());
+    // Each entry of the column now holds its slot instead of its row.
+    for (size_t s = first; s < pattern_.row_idx.size(); ++s) where[static_cast<size_t>(pattern_.row_idx[s])] = static_cast<int>(s);
+    for (std::int64_t k = start[static_cast<size_t>(c)]; k < start[static_cast<size_t>(c) + 1]; ++k) {
+      rows[static_cast<size_t>(k)] = where[static_cast<size_t>(rows[static_cast<size_t>(k)])];
+    }
   }
 
-  auto slot_of = [&](int row, int col) {
-    const auto first = pattern_.row_idx.begin() + pattern_.col_ptr[static_cast<size_t>(col)];
-    const auto last = pattern_.row_idx.begin() + pattern_.col_ptr[static_cast<size_t>(col) + 1];
-    return static_cast<int>(std::lower_bound(first, last, row) - pattern_.row_idx.begin());
-  };
+  // The blocks' slots, visited in the order the rows were placed above.
+  std::copy(start.begin(), start.end() - 1, fill.begin());
+  for (int i = 0; i < n; ++i) ++fill[static_cast<size_t>(i)];  // past the diagonal entry placed first
   slots_.clear();
+  slots_.reserve(block_dofs_.size() * 8);
   slot_offsets_.assign(1, 0);
   for (size_t b = 0; b + 1 < block_offsets_.size(); ++b) {
     const int* d = block_dofs_.data() + block_offsets_[b];
     const int s = block_offsets_[b + 1] - block_offsets_[b];
     for (int j = 0; j < s; ++j) {
       for (int i = 0; i < s; ++i) {
-        slots_.push_back(d[i] <= d[j] ? slot_of(d[i], d[j]) : -1);
+        slots_.push_back(d[i] <= d[j] ? rows[static_cast<size_t>(fill[static_cast<size_t>(d[j])]++)] : -1);
       }
     }
     slot_offsets_.push_back(static_cast<std::int64_t>(slots_.size()));
