@@ -92,34 +92,42 @@ EmbeddedNodes::Group EmbeddedNodes::group(const int* nodes, int count, const Dof
 void EmbeddedNodes::pull_back(const Configuration& q, const Group& l, const Eigen::Ref<const Eigen::VectorXd>& gx,
                               const Eigen::Ref<const Eigen::MatrixXd>& Hx, LocalVector& g, LocalMatrix* H,
                               PsdProjection projection) const {
-  const int m = 3 * l.points;
   if (l.body_count == 0) {  // free points only: the local unknowns are their coordinates
     g = gx;
     if (H) *H = Hx;
     return;
   }
-  // Jacobian of the points' coordinates with respect to the group's unknowns.
-  LocalMatrix J = LocalMatrix::Zero(m, l.size);
+  // J^T gx and J^T Hx J, where J (the Jacobian of the points' coordinates with respect to
+  // the group's unknowns) is an identity block for a free point and the 3 x 6 body
+  // Jacobian for an embedded one: block by block, with fixed-size products.
+  Eigen::Matrix<double, 3, 6> Jb[kMaxGroup];
   for (int a = 0; a < l.points; ++a) {
-    if (l.embedded[a]) {
-      J.block<3, 6>(3 * a, l.column[a]) = body_jacobian(q, l.nodes[a]);
-    } else {
-      J.block<3, 3>(3 * a, l.column[a]).setIdentity();
+    if (l.embedded[a]) Jb[a] = body_jacobian(q, l.nodes[a]);
+  }
+  g = LocalVector::Zero(l.size);
+  for (int a = 0; a < l.points; ++a) {
+    const Eigen::Vector3d ga = gx.segment<3>(3 * a);
+    if (l.embedded[a]) g.segment<6>(l.column[a]) += Jb[a].transpose() * ga;
+    else g.segment<3>(l.column[a]) += ga;
+  }
+  if (!H) return;
+  *H = LocalMatrix::Zero(l.size, l.size);
+  for (int a = 0; a < l.points; ++a) {
+    for (int b = 0; b < l.points; ++b) {
+      const Eigen::Matrix3d Hab = Hx.block<3, 3>(3 * a, 3 * b);
+      const int ca = l.column[a], cb = l.column[b];
+      if (l.embedded[a] && l.embedded[b]) H->block<6, 6>(ca, cb) += Jb[a].transpose() * Hab * Jb[b];
+      else if (l.embedded[a]) H->block<6, 3>(ca, cb) += Jb[a].transpose() * Hab;
+      else if (l.embedded[b]) H->block<3, 6>(ca, cb) += Hab * Jb[b];
+      else H->block<3, 3>(ca, cb) += Hab;
     }
   }
-  g = J.transpose() * gx;
-  if (!H) return;
-  *H = J.transpose() * Hx * J;
   for (int s = 0; s < l.body_count; ++s) {
     Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
     for (int a = 0; a < l.points; ++a) {
       if (l.embedded[a] && l.column[a] == l.body_column[s]) C += rotation_term(q, l.nodes[a], gx.segment<3>(3 * a));
     }
-    if (projection != PsdProjection::kNone) {
-      Eigen::MatrixXd Cm = C;
-      project_psd(Cm, projection);
-      C = Cm;
-    }
+    project_psd(C, projection);
     H->block<3, 3>(l.body_column[s] + 3, l.body_column[s] + 3) += C;
   }
 }

@@ -75,11 +75,7 @@ double TetElasticity::derivatives(int e, const Matrix3x4d& xe, Vector12d& g, Mat
   g = V * B.transpose() * Eigen::Map<const Vector9d>(P.data());
   if (H) {
     Matrix9d dPdF = model.stress_derivative(F);
-    if (projection != PsdProjection::kNone) {
-      Eigen::MatrixXd M = dPdF;
-      project_psd(M, projection);
-      dPdF = M;
-    }
+    project_psd(dPdF, projection);
     *H = V * B.transpose() * dPdF * B;
   }
   return V * model.energy_density(F);

@@ -35,6 +35,25 @@ TEST(Psd, ClampRemovesNegativeEigenvaluesAndKeepsPositiveOnes) {
   }
 }
 
+TEST(Psd, FixedSizeOverloadsGiveWhatTheDynamicOneGives) {
+  test::Random rnd(13);
+  for (PsdProjection p : {PsdProjection::kClamp, PsdProjection::kAbs, PsdProjection::kNone}) {
+    const Eigen::MatrixXd A9 = random_symmetric(rnd, 9), A3 = random_symmetric(rnd, 3);
+    Eigen::MatrixXd D9 = A9, D3 = A3;
+    Eigen::Matrix<double, 9, 9> F9 = A9;
+    Eigen::Matrix3d F3 = A3;
+    project_psd(D9, p);
+    project_psd(D3, p);
+    project_psd(F9, p);
+    project_psd(F3, p);
+    EXPECT_LT((Eigen::MatrixXd(F9) - D9).norm(), 1e-12 * A9.norm());
+    EXPECT_LT((Eigen::MatrixXd(F3) - D3).norm(), 1e-12 * A3.norm());
+    if (p != PsdProjection::kNone) {
+      EXPECT_GE(min_eigenvalue(F9), -1e-12 * A9.norm());
+    }
+  }
+}
+
 TEST(Psd, AbsFlipsNegativeEigenvalues) {
   test::Random rnd(12);
   const Eigen::MatrixXd A = random_symmetric(rnd, 8);
