@@ -198,8 +198,10 @@ ModelFiles write_model_files(const TorsoModel& model, const Configuration& q, co
     written.skin = TriangleMesh{skin.points, skin.triangles};
     written.cartilage = TriangleMesh{cartilage.points, cartilage.triangles};
   }
-  write_vtp(file("targets.vtp"), targets_polydata(model, q, frame));
-  add("targets.vtp", "targets");
+  if (model.targets().size() > 0) {  // a phantom's truth has none
+    write_vtp(file("targets.vtp"), targets_polydata(model, q, frame));
+    add("targets.vtp", "targets");
+  }
   write_vtp(file("joints.vtp"), joints_polydata(model, q, frame));
   add("joints.vtp", "joints");
   std::vector<NamedPoint> landmarks = extra_landmarks;

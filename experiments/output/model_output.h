@@ -44,7 +44,7 @@ PolyData targets_polydata(const TorsoModel& model, const Configuration& q, const
 PolyData joints_polydata(const TorsoModel& model, const Configuration& q, const std::string& frame);
 
 /// The files of model.pvd for a model in configuration q: bones.vtp, tissue.vtu, skin.vtp
-/// and cartilage.vtp (with soft tissue), targets.vtp, joints.vtp and landmarks.vtp (the
+/// and cartilage.vtp (with soft tissue), targets.vtp (with target springs), joints.vtp and landmarks.vtp (the
 /// template's landmarks where q puts them, role "fitted", after `extra_landmarks`).
 /// `file` maps a file name to where it is written.
 struct ModelFiles {
