@@ -2,7 +2,9 @@
 
 torsomorph writes this script into every fit's result folder. Run it with
     pvpython view.py        or    pvbatch view.py
-(without a display: xvfb-run -a pvbatch view.py), or inside ParaView from
+(without a display: xvfb-run -a -s "-noreset" pvbatch view.py; without -noreset the
+virtual server resets after pvbatch's first connection and pvbatch often fails to open
+its window), or inside ParaView from
 View > Python Shell > Run Script. Options:
     --folder DIR     the result folder (default: the folder of this script)
     --out DIR        where front.png and side.png go (default: the result folder)
