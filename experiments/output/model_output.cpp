@@ -193,8 +193,10 @@ ModelFiles write_model_files(const TorsoModel& model, const Configuration& q, co
     const auto [skin, cartilage] = tissue_surfaces(rest, nodes, frame);
     write_vtp(file("skin.vtp"), skin);
     add("skin.vtp", "skin");
-    write_vtp(file("cartilage.vtp"), cartilage);
-    add("cartilage.vtp", "cartilage");
+    if (cartilage.triangles.cols() > 0) {  // a custom template may have no cartilage
+      write_vtp(file("cartilage.vtp"), cartilage);
+      add("cartilage.vtp", "cartilage");
+    }
     written.skin = TriangleMesh{skin.points, skin.triangles};
     written.cartilage = TriangleMesh{cartilage.points, cartilage.triangles};
   }

@@ -195,6 +195,24 @@ TEST(Fit, UsesACustomTemplateFolder) {
   const json m = read_json(dir / "out/metrics.json");
   EXPECT_NE(m["model"]["template"].get<std::string>().find("tpl"), std::string::npos);
   expect_reproduces_measurements(m);
+  EXPECT_TRUE(fs::exists(dir / "out/cartilage.vtp"));
+  {
+    // A template whose tissue has no cartilage: no cartilage.vtp, no empty block.
+    const fs::path vtu = dir / "tpl/tissue.vtu";
+    TetGrid g = read_vtu(vtu);
+    for (DataField& f : g.cell_data) {
+      if (f.name == "region_id") f.values.setZero();
+    }
+    write_vtu(vtu, g);
+    const CommandResult nc = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
+                                 (dir / "out_nc").string());
+    ASSERT_EQ(nc.code, 0) << nc.output;
+    EXPECT_FALSE(fs::exists(dir / "out_nc/cartilage.vtp"));
+    std::ifstream pvd(dir / "out_nc/model.pvd");
+    const std::string text((std::istreambuf_iterator<char>(pvd)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text.find("cartilage"), std::string::npos);
+    EXPECT_TRUE(fs::exists(dir / "out_nc/skin.vtp"));
+  }
   // A broken template folder is refused like a bad case.
   fs::remove(dir / "tpl/bones/T3.vtp");
   const CommandResult bad = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
