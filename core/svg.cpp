@@ -94,6 +94,7 @@ void SvgCanvas::text(const Eigen::Vector2d& at, const std::string& str, double s
     << "\" fill=\"" << fill << "\">" << escape(str) << "</text>";
   items_.push_back(s.str());
   extend(at);
+  extend(at + Eigen::Vector2d(0.55 * size * static_cast<double>(str.size()), size));  // about the text's extent
 }
 
 void SvgCanvas::image(const std::string& href, const Eigen::Vector2d& top_left, const Eigen::Vector2d& size, bool mirror) {
@@ -172,6 +173,7 @@ std::string SvgCanvas::str(double margin, double ppm) const {
   const double legend_x = hi.x() + 0.5 * font;
   const double lf = 0.75 * font;  // legend font
   if (!legend_.empty()) hi.x() += 0.55 * lf * static_cast<double>(longest) + 3.0 * lf;
+  hi.x() = std::max(hi.x(), lo.x() + 0.25 * margin + 0.55 * font * static_cast<double>(title_.size()));  // room for the title
   const double w = hi.x() - lo.x(), h = hi.y() - lo.y();
   std::ostringstream s;
   s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"

@@ -66,7 +66,7 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
 
   out.write("view.py", kViewScript);
   out.write("convergence.svg", convergence_svg(r.report, "Newton convergence of the fit" + (r.input.id.empty() ? "" : " of " + r.input.id) +
-                                                              (r.relaxation ? " (dynamic relaxation: its final Newton polish)" : "")));
+                                                              (r.relaxation ? " (dynamic relaxation: no Newton iterations)" : "")));
 
   // Pictures: the fitted bones, the deformed skin and cartilage, the annotated centres and
   // the target frames' superior axes.

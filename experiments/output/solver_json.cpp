@@ -24,10 +24,15 @@ std::string convergence_svg(const NewtonReport& report, const std::string& title
   }
   if (lo > hi) lo = hi = 0.0;
   if (hi - lo < 1.0) hi = lo + 1.0;
-  const int n = std::max(1, static_cast<int>(report.history.size()) - 1);
-  const double kX = 160.0 / n;
   SvgCanvas svg;
   svg.title(title);
+  if (report.history.empty()) {  // the relaxation solver keeps no Newton history
+    svg.text({0.0, 0.0}, report.status + " after " + std::to_string(report.iterations) + " steps: no Newton iterations to draw", 4.0);
+    svg.text({0.0, -8.0}, "metrics.json (solver) has the solver's report", 4.0);
+    return svg.str(20.0, 3.0);
+  }
+  const int n = std::max(1, static_cast<int>(report.history.size()) - 1);
+  const double kX = 160.0 / n;
   auto at = [&](double i, double value) { return Eigen::Vector2d(kX * i, kY * (std::max(decade(value), lo) - lo)); };
   const double top = kY * (hi - lo);
   svg.polyline({{0.0, top}, {0.0, 0.0}, {kX * n, 0.0}}, "#222", 0.4);
