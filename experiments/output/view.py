@@ -18,15 +18,13 @@ spheres (white: fitted, green: target). Front: seen from anterior, the patient's
 the picture's right; side: seen from the patient's left, anterior on the left.
 """
 import json
-import math
 import os
 import sys
 import xml.etree.ElementTree as ET
 
 from paraview import servermanager
-from paraview.simple import (ColorBy, CreateView, GetColorTransferFunction, GetDisplayProperties, GetScalarBar,
-                             Glyph, Hide, ResetCamera, Render, SaveScreenshot, SetActiveView, Show, Text,
-                             XMLPolyDataReader, XMLUnstructuredGridReader)
+from paraview.simple import (ColorBy, GetActiveViewOrCreate, GetColorTransferFunction, GetScalarBar, Glyph, ResetCamera,
+                             Render, SaveScreenshot, Show, Text, XMLPolyDataReader, XMLUnstructuredGridReader)
 
 
 def arguments(argv):
@@ -108,9 +106,10 @@ def main(argv):
         with open(metrics) as f:
             case_id = json.load(f).get("case", {}).get("id", "")
 
-    view = CreateView("RenderView")
-    SetActiveView(view)
-    view.ViewSize = opts["size"]
+    # ParaView's GUI: its active view; pvpython and pvbatch: a new one.
+    view = GetActiveViewOrCreate("RenderView")
+    if opts["save"]:
+        view.ViewSize = opts["size"]  # text and legends are sized for the picture
     view.UseColorPaletteForBackground = 0
     view.Background = [1.0, 1.0, 1.0]
     view.OrientationAxesVisibility = 1
