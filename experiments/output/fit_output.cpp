@@ -1,5 +1,6 @@
 #include "experiments/output/fit_output.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -55,10 +56,17 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
                       v->second.position});
   }
   if (r.targets.pelvis.s1) points.push_back({"pelvis.S1", r.targets.pelvis.s1_sagittal ? "annotated" : "annotated_frontal_only", "pelvis", *r.targets.pelvis.s1});
-  for (int i = 0; i < model.targets().size(); ++i) {
+  // Targets in bone order, named as the point they pull: a vertebra's frame origin is its
+  // body centre (T7.center, as annotated); the pelvis's frame is named pelvis.frame.
+  std::vector<std::pair<int, int>> order;
+  for (int i = 0; i < model.targets().size(); ++i) order.emplace_back(model.targets().element(i).a.body, i);
+  std::sort(order.begin(), order.end());
+  for (const auto& [body, i] : order) {
     const auto& e = model.targets().element(i);
-    const std::string bone = e.a.body >= 0 && e.a.body < static_cast<int>(r.placed.bones.size()) ? r.placed.bones[static_cast<size_t>(e.a.body)].name : "";
-    points.push_back({e.name, "target", bone, e.b.X_BF.t / kM});
+    const bool bone_known = body >= 0 && body < static_cast<int>(r.placed.bones.size());
+    const TemplateBone* bone = bone_known ? &r.placed.bones[static_cast<size_t>(body)] : nullptr;
+    const std::string name = bone ? bone->name + (bone->kind == "vertebra" ? ".center" : ".frame") : e.name;
+    points.push_back({name, "target", bone ? bone->name : "", e.b.X_BF.t / kM});
   }
   const ModelFiles files = write_model_files(model, r.solution, points, kCaseFrame, [&](const std::string& f) { return out.file(f); });
   write_pvd(out.file("model.pvd"), files.pvd);

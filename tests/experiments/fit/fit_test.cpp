@@ -74,6 +74,12 @@ void expect_self_describing(const fs::path& out) {
   const PolyData landmarks = read_vtp(out / "landmarks.vtp");
   std::set<std::string> roles(landmarks.point_string("role_name")->values.begin(), landmarks.point_string("role_name")->values.end());
   EXPECT_TRUE(roles.count("annotated") && roles.count("target") && roles.count("fitted")) << roles.size();
+  // One name, three roles: the annotated, the asked-for and the reached body centre.
+  std::set<std::string> t7;
+  for (size_t i = 0; i < landmarks.point_string("landmark_name")->values.size(); ++i) {
+    if (landmarks.point_string("landmark_name")->values[i] == "T7.center") t7.insert(landmarks.point_string("role_name")->values[i]);
+  }
+  EXPECT_EQ(t7, (std::set<std::string>{"annotated", "target", "fitted"}));
   std::ifstream report(out / "report.md");
   const std::string md((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
   EXPECT_EQ(md.find("(converged)"), std::string::npos);
