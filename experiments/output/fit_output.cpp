@@ -13,7 +13,6 @@
 #include "experiments/output/model_output.h"
 #include "experiments/output/solver_json.h"
 #include "meshing/vtk_io.h"
-#include "experiments/output/view_script.h"
 
 namespace torsomorph {
 
@@ -72,7 +71,7 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
   write_pvd(out.file("model.pvd"), files.pvd);
   out.write("convergence.csv", convergence_csv(r.report));
 
-  out.write("view.py", kViewScript);
+  out.write("view.py", view_script());
   out.write("convergence.svg", convergence_svg(r.report, "Newton convergence of the fit" + (r.input.id.empty() ? "" : " of " + r.input.id) +
                                                               (r.relaxation ? " (dynamic relaxation: no Newton iterations)" : "")));
 

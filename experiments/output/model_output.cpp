@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "experiments/metrics/metrics.h"
+#include "experiments/output/view_script.h"
 
 namespace torsomorph {
 
@@ -29,6 +30,8 @@ std::string body_name(const TorsoModel& model, int body) {
 }
 
 }  // namespace
+
+const char* view_script() { return kViewScript; }
 
 std::vector<Pose> bone_poses_mm(const TorsoModel& model, const Configuration& q) {
   std::vector<Pose> poses;

@@ -19,6 +19,9 @@ namespace torsomorph {
 /// Millimetres per metre: model files are in mm, the mechanics in SI.
 inline constexpr double kMillimetresPerMetre = 1e3;
 
+/// The text of view.py, the ParaView script of a folder with a model.pvd (experiments/output/view.py).
+const char* view_script();
+
 /// The frame of a fit's files: the case's image frame (case-format.md).
 extern const char* const kCaseFrame;
 

@@ -104,7 +104,8 @@ def main(argv):
     metrics = os.path.join(opts["folder"], "metrics.json")
     if os.path.isfile(metrics):
         with open(metrics) as f:
-            case_id = json.load(f).get("case", {}).get("id", "")
+            m = json.load(f)
+            case_id = m.get("case", {}).get("id", "") or m.get("id", "")  # a fit's, or a phantom truth's
 
     # ParaView's GUI: its active view; pvpython and pvbatch: a new one.
     view = GetActiveViewOrCreate("RenderView")
@@ -146,27 +147,28 @@ def main(argv):
         c.ColorArrayName = ["POINTS", ""]
         c.DiffuseColor = c.AmbientColor = [0.55, 0.75, 0.95]
 
-    targets = XMLPolyDataReader(FileName=[files["targets"]])
-    lines = Show(targets, view)
-    lines.ColorArrayName = ["POINTS", ""]
-    lines.DiffuseColor = lines.AmbientColor = [0.85, 0.1, 0.1]
-    lines.LineWidth = 2.0
-    balls = glyphs(targets, "Sphere", 9.0, "No orientation array")
-    # The superior axis of each frame, long enough to stick out of the vertebral body.
-    axes = glyphs(targets, "Line", 50.0, "superior_axis")
-    a = Show(axes, view)
-    ColorBy(a, ("POINTS", "role_id"))
-    a.LineWidth = 3.0
-    a.SetScalarBarVisibility(view, False)
-    g = Show(balls, view)
-    ColorBy(g, ("POINTS", "role_id"))
-    rlut = GetColorTransferFunction("role_id")
-    rlut.InterpretValuesAsCategories = 1
-    rlut.Annotations = ["0", "fitted", "1", "target"]
-    rlut.IndexedColors = [0.95, 0.95, 0.95, 0.1, 0.65, 0.2]
-    legend(view, g, rlut, "frames (sphere, superior axis)", "Upper Left Corner")
+    if "targets" in files:  # a phantom's truth has none
+        targets = XMLPolyDataReader(FileName=[files["targets"]])
+        lines = Show(targets, view)
+        lines.ColorArrayName = ["POINTS", ""]
+        lines.DiffuseColor = lines.AmbientColor = [0.85, 0.1, 0.1]
+        lines.LineWidth = 2.0
+        balls = glyphs(targets, "Sphere", 9.0, "No orientation array")
+        # The superior axis of each frame, long enough to stick out of the vertebral body.
+        axes = glyphs(targets, "Line", 50.0, "superior_axis")
+        a = Show(axes, view)
+        ColorBy(a, ("POINTS", "role_id"))
+        a.LineWidth = 3.0
+        a.SetScalarBarVisibility(view, False)
+        g = Show(balls, view)
+        ColorBy(g, ("POINTS", "role_id"))
+        rlut = GetColorTransferFunction("role_id")
+        rlut.InterpretValuesAsCategories = 1
+        rlut.Annotations = ["0", "fitted", "1", "target"]
+        rlut.IndexedColors = [0.95, 0.95, 0.95, 0.1, 0.65, 0.2]
+        legend(view, g, rlut, "frames (sphere, superior axis)", "Upper Left Corner")
 
-    title = Text(Text="torsomorph fit" + (" of " + case_id if case_id else ""))
+    title = Text(Text="torsomorph" + (": " + case_id if case_id else ""))
     td = Show(title, view)
     td.WindowLocation = "Upper Center"
     td.Color = [0.1, 0.1, 0.1]

@@ -504,6 +504,7 @@ void write_phantom(const Phantom& p, const OutputDir& out, const std::string& pr
   const fs::path folder = out.file(prefix + kTruthFolder);
   const ModelFiles files = write_model_files(*p.model, p.solution, {}, kPhantomFrame, [&](const std::string& f) { return folder / f; });
   write_pvd(folder / "model.pvd", files.pvd);
+  out.write(prefix + kTruthFolder + "/view.py", view_script());
 }
 
 }  // namespace torsomorph
