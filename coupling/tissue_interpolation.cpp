@@ -18,7 +18,9 @@ struct TissueInterpolation::Impl {
   Eigen::SparseMatrix<double> coupling;        // K_fe: free rows, embedded columns
   std::vector<int> embedded;                   // mesh node of each embedded column
   std::vector<int> free_node;                  // mesh node of each free row
-  SparseCholesky solver;  // CHOLMOD, as the Newton solve (supernodal, METIS from 2000 unknowns)
+  // CHOLMOD with AMD: one factorization per interpolation, where METIS's costlier ordering
+  // does not pay for itself.
+  SparseCholesky solver{CholeskyOptions{CholeskyOptions::Ordering::kAmd, true}};
   bool ok = false;
 };
 
