@@ -144,7 +144,8 @@ void write_xml(const fs::path& file, vtkDataSet* data, const Data& d, int num_po
   writer->SetInputData(data);
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();
-  // LZ4: a third of zlib's time for files a quarter larger; ParaView reads it (tests/paraview).
+  // LZ4 rather than VTK's default zlib: a default fit's VTK files in 0.06 s instead of 0.17 s,
+  // about a quarter larger (docs/outputs.md); ParaView reads it (tests/paraview).
   writer->SetCompressorTypeToLZ4();
   if (writer->Write() != 1) throw std::runtime_error(where + ": could not be written");
 }
