@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "core/energy.h"
 #include "fem/material.h"
 
 namespace torsomorph {
@@ -32,6 +33,16 @@ class StableNeoHookean {
   Eigen::Matrix3d stress(const Eigen::Matrix3d& F) const;
   /// d vec(P) / d vec(F), 9 x 9, vec column-major.
   Matrix9d stress_derivative(const Eigen::Matrix3d& F) const;
+  /// The same, projected to positive semi-definite (kClamp: negative eigenvalues set to
+  /// zero; kAbs: replaced by their absolute values; kNone: unchanged) through its analytic
+  /// eigensystem (Smith, de Goes and Kim 2019, "Analytic Eigensystems for Isotropic
+  /// Distortion Energies", ACM TOG 38(1)): with F = U diag(s) V^T (U, V rotations, s_3 < 0
+  /// when inverted), three twist modes U (e_i e_j^T - e_j e_i^T) V^T / sqrt 2 with
+  /// eigenvalue 2 psi_I + psi_J s_k, three flip modes (the symmetric ones) with
+  /// 2 psi_I - psi_J s_k, and three scaling modes U diag(w) V^T, w the eigenvectors of the
+  /// 3 x 3 Hessian of psi over s. Equal, up to round-off, to an eigen-decomposition of the
+  /// 9 x 9 matrix, at a fraction of its cost.
+  Matrix9d stress_derivative(const Eigen::Matrix3d& F, PsdProjection projection) const;
 
   double a() const { return a_; }
   double b() const { return b_; }

@@ -5,7 +5,6 @@
 
 #include <Eigen/LU>
 
-#include "core/psd.h"
 
 namespace torsomorph {
 
@@ -74,8 +73,7 @@ double TetElasticity::derivatives(int e, const Matrix3x4d& xe, Vector12d& g, Mat
   const Eigen::Matrix3d P = model.stress(F);
   g = V * B.transpose() * Eigen::Map<const Vector9d>(P.data());
   if (H) {
-    Matrix9d dPdF = model.stress_derivative(F);
-    project_psd(dPdF, projection);
+    const Matrix9d dPdF = model.stress_derivative(F, projection);
     *H = V * B.transpose() * dPdF * B;
   }
   return V * model.energy_density(F);

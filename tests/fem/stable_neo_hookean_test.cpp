@@ -4,6 +4,7 @@
 
 #include <Eigen/LU>
 
+#include "core/psd.h"
 #include "core/so3.h"
 #include "tests/test_util.h"
 
@@ -53,6 +54,41 @@ TEST(StableNeoHookean, StressAndItsDerivativeMatchFiniteDifferencesIncludingInve
     EXPECT_LT((dP - dP_fd).norm(), 1e-6 * dP.norm()) << "inverted " << inverted;
     EXPECT_LT((dP - dP.transpose()).norm(), 1e-12 * dP.norm());
   }
+}
+
+// The analytic eigensystem projects as an eigen-decomposition of the 9 x 9 matrix does, on
+// stretched, compressed, sheared, inverted, nearly flat and rotated rest states, where its
+// eigenvalues are negative (an unprojected matrix that is already PSD comes back unchanged).
+TEST(StableNeoHookean, AnalyticProjectionEqualsTheNumericalOne) {
+  const StableNeoHookean m(kTissue);
+  test::Random rnd(73);
+  std::vector<Eigen::Matrix3d> Fs;
+  for (int k = 0; k < 40; ++k) {
+    Eigen::Matrix3d F = random_F(rnd, k % 4 == 0);
+    if (k % 5 == 1) F *= 0.3 + 2.0 * std::abs(rnd.uniform());  // strong compression or stretch
+    Fs.push_back(rnd.rotation() * F);
+  }
+  Eigen::Matrix3d flat = Eigen::Matrix3d::Identity();
+  flat(2, 2) = 1e-4;
+  Fs.push_back(flat);
+  Fs.push_back(rnd.rotation());
+  Eigen::Matrix3d equal = 0.8 * rnd.rotation();  // three equal singular values
+  Fs.push_back(equal);
+  int indefinite = 0;
+  for (const Eigen::Matrix3d& F : Fs) {
+    const Matrix9d exact = m.stress_derivative(F);
+    EXPECT_EQ(m.stress_derivative(F, PsdProjection::kNone), exact);
+    if (min_eigenvalue(exact) < -1e-9 * exact.norm()) ++indefinite;
+    for (const PsdProjection p : {PsdProjection::kClamp, PsdProjection::kAbs}) {
+      Matrix9d numeric = exact;
+      project_psd(numeric, p);
+      const Matrix9d analytic = m.stress_derivative(F, p);
+      EXPECT_LT((analytic - numeric).norm(), 1e-9 * exact.norm()) << to_string(p) << " F =\n" << F;
+      EXPECT_GT(min_eigenvalue(analytic), -1e-9 * exact.norm());
+      EXPECT_LT((analytic - analytic.transpose()).norm(), 1e-12 * exact.norm());
+    }
+  }
+  EXPECT_GT(indefinite, 10) << "the test must exercise negative eigenvalues";
 }
 
 TEST(StableNeoHookean, SmallStrainResponseIsLinearElasticityWithTheGivenConstants) {
