@@ -3,6 +3,8 @@
 #include <map>
 
 #include "anatomy/template_cache.h"
+#include "core/errors.h"
+#include "experiments/case/aasce.h"
 #include "core/output_dir.h"
 #include "experiments/studies/phantom.h"
 #include "experiments/studies/synthetic_case.h"
@@ -25,8 +27,19 @@ nlohmann::json table4_case() {
 
 }  // namespace
 
-int run_example_case(const std::string& kind, const std::filesystem::path& out, bool force) {
+int run_example_case(const std::string& kind, const std::filesystem::path& out, bool force, const std::filesystem::path& csv, int line) {
+  if (kind != "aasce" && (!csv.empty() || line != 0)) throw InputError("example-case", "--csv, --line", "they go with the kind aasce only");
+  if (kind == "aasce" && (csv.empty() || line == 0)) throw InputError("example-case aasce", "--csv, --line", "give the landmark CSV and the radiograph's line in it");
   check_output_file(out, force);
+  if (kind == "aasce") {
+    for (const AasceRadiograph& r : read_aasce_csv(csv)) {
+      if (r.line == line) {
+        write_file_atomically(out, aasce_case(r).dump(1) + "\n", true);
+        return 0;
+      }
+    }
+    throw InputError(csv.string(), "line " + std::to_string(line), "no radiograph on this line (the header is line 1)");
+  }
   if (kind == "table4") {
     write_file_atomically(out, table4_case().dump(1) + "\n", true);
     return 0;

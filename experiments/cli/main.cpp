@@ -113,12 +113,19 @@ int main(int argc, char** argv) {
 
   std::string example_kind, example_out;
   CLI::App* example_cmd = app.add_subcommand("example-case", "Write one of the bundled synthetic example cases");
-  example_cmd->add_option("kind", example_kind, "rt_ll | thoracic_partial | frontal_only | table4 (the paper's Table 4 patient)")
+  example_cmd
+      ->add_option("kind", example_kind,
+                   "rt_ll | thoracic_partial | frontal_only | table4 (the paper's Table 4 patient) | aasce (one radiograph of --csv)")
       ->required()
-      ->check(CLI::IsMember({"rt_ll", "thoracic_partial", "frontal_only", "table4"}));
+      ->check(CLI::IsMember({"rt_ll", "thoracic_partial", "frontal_only", "table4", "aasce"}));
   example_cmd->add_option("--out", example_out, "case file to write")->required();
   bool example_force = false;
   example_cmd->add_flag("--force", example_force, "replace an existing file");
+  std::string example_csv;
+  int example_line = 0;
+  example_cmd->add_option("--csv", example_csv, "aasce: AASCE 2019 landmark CSV (shared/data/aasce/training.csv)");
+  example_cmd->add_option("--line", example_line, "aasce: the radiograph's line in --csv (as in bench --aasce --results)")
+      ->check(whole_range(2, 1000000));
 
   torsomorph::TemplateParameters tparams;
   std::string template_out = "out/template";
@@ -286,7 +293,7 @@ int main(int argc, char** argv) {
       fit.solver = fit_solver == "relaxation" ? torsomorph::FitSolver::kRelaxation : torsomorph::FitSolver::kNewton;
       return torsomorph::run_fit(fit);
     }
-    if (*example_cmd) return torsomorph::run_example_case(example_kind, example_out, example_force);
+    if (*example_cmd) return torsomorph::run_example_case(example_kind, example_out, example_force, example_csv, example_line);
     if (*params_cmd) return torsomorph::run_params();
     if (*template_cmd) return torsomorph::run_template(tparams, template_out, template_quiet);
     if (*sweep_cmd) {

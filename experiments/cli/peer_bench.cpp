@@ -39,6 +39,10 @@ int run_peer_block(const PeerBlockOptions& o, std::ostream& out) {
   interpolation.apply(start);
   NewtonOptions opt;
   for (int d = 0; d < 12; ++d) opt.fixed_dofs.push_back(d);
+  // The start is interpolated from the bones' motion, as a fit's warm start is, and the
+  // solve begins as a warm-started fit's does: with the projected Hessian (the exact one is
+  // indefinite at such a strained start; trying it first would cost a failed factorization).
+  opt.exact_first = false;
   NewtonReport best;
   Configuration q;
   double best_s = std::numeric_limits<double>::infinity();
@@ -86,11 +90,15 @@ int run_peer_block(const PeerBlockOptions& o, std::ostream& out) {
                       {"final_gradient_norm", best.final_gradient_norm},
                       {"repeats", std::max(1, o.repeats)}};
   // The Hessian each factorizing iterate went on with (a failed exact attempt is not listed).
-  nlohmann::json hessians = nlohmann::json::array();
+  nlohmann::json hessians = nlohmann::json::array(), factorizations = nlohmann::json::array(), assemblies = nlohmann::json::array();
   for (const NewtonIteration& it : best.history) {
     if (it.time_factorization > 0.0) hessians.push_back(it.exact_hessian ? "exact" : "projected");
+    factorizations.push_back(it.time_factorization);
+    assemblies.push_back(it.time_assembly);
   }
   j["hessians"] = hessians;
+  j["factorization_per_iterate_s"] = factorizations;
+  j["assembly_per_iterate_s"] = assemblies;
   dir.write("nodes.txt", rows(mesh.nodes));
   dir.write("tets.txt", t.str());
   dir.write("fixed.txt", fixed.str());

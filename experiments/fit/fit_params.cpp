@@ -62,7 +62,8 @@ json to_json(const FitParams& p) {
   j["solver"] = {{"max_iterations", p.solver.max_iterations},
                  {"energy_tolerance", p.solver.energy_tolerance},
                  {"step_tolerance", p.solver.step_tolerance},
-                 {"hessian", to_string(p.solver.hessian)}};
+                 {"hessian", to_string(p.solver.hessian)},
+                 {"projection", to_string(p.solver.projection)}};
   return j;
 }
 
@@ -120,7 +121,7 @@ FitParams fit_params_from_json(const json& j, const std::string& file) {
   }
   if (j.contains("solver")) {
     const json& s = j["solver"];
-    rd.only(s, "solver", {"max_iterations", "energy_tolerance", "step_tolerance", "hessian"});
+    rd.only(s, "solver", {"max_iterations", "energy_tolerance", "step_tolerance", "hessian", "projection"});
     if (s.contains("max_iterations")) p.solver.max_iterations = static_cast<int>(rd.integer(s["max_iterations"], "solver.max_iterations", 0, 10000));
     if (s.contains("energy_tolerance")) p.solver.energy_tolerance = rd.number(s["energy_tolerance"], "solver.energy_tolerance", 0.0, 1.0);
     if (s.contains("step_tolerance")) p.solver.step_tolerance = rd.number(s["step_tolerance"], "solver.step_tolerance", 0.0, 1.0);
@@ -130,6 +131,12 @@ FitParams fit_params_from_json(const json& j, const std::string& file) {
       else if (h == "exact") p.solver.hessian = HessianMode::kExact;
       else if (h == "projected") p.solver.hessian = HessianMode::kProjected;
       else rd.fail("solver.hessian", "must be \"adaptive\", \"exact\" or \"projected\"");
+    }
+    if (s.contains("projection")) {
+      const std::string h = rd.text(s["projection"], "solver.projection");
+      if (h == "clamp") p.solver.projection = PsdProjection::kClamp;
+      else if (h == "abs") p.solver.projection = PsdProjection::kAbs;
+      else rd.fail("solver.projection", "must be \"clamp\" (negative eigenvalues to zero) or \"abs\" (to their absolute values)");
     }
   }
   return p;

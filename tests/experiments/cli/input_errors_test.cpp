@@ -304,5 +304,42 @@ TEST_F(InputErrors, ExampleCaseRefusesFoldersAndExistingFilesAndCreatesMissingFo
   EXPECT_NE(folder.output.find("is a folder"), std::string::npos) << folder.output;
 }
 
+// One radiograph of an AASCE landmark CSV as a case, to look at a bench outlier by itself.
+TEST_F(InputErrors, ExampleCaseWritesOneAasceRadiographAndRefusesAMissingLine) {
+  const fs::path dir = *root_ / "example_aasce";
+  fs::create_directories(dir);
+  std::string csv = "image,width_px,height_px,cobb1_deg,cobb2_deg,cobb3_deg";
+  for (int k = 0; k < 68; ++k) csv += ",u" + std::to_string(k) + ",v" + std::to_string(k);
+  csv += "\nspine.jpg,800,2000,12,5,3";
+  for (int v = 0; v < 17; ++v) {
+    const double u = 400.0 + 20.0 * std::sin(0.3 * v), top = 100.0 + 110.0 * v;
+    for (const auto& [du, dv] : {std::pair{-30.0, 0.0}, {30.0, 2.0}, {-30.0, 60.0}, {30.0, 62.0}})
+      csv += "," + std::to_string(u + du) + "," + std::to_string(top + dv);
+  }
+  write_text(dir / "landmarks.csv", csv + "\n");
+  const CommandResult made =
+      run("example-case aasce --csv " + shell_arg(dir / "landmarks.csv") + " --line 2 --out " + shell_arg(dir / "case.json"));
+  ASSERT_EQ(made.code, 0) << made.output;
+  const json c = read_json(dir / "case.json");
+  EXPECT_EQ(c["format"], "torsomorph-case/1");
+  EXPECT_EQ(c["id"], "aasce-spine.jpg");
+  EXPECT_EQ(c["vertebrae"].size(), 17u);
+  EXPECT_NEAR(c["vertebrae"]["T1"]["frontal"]["center"][0].get<double>(), 400.0, 1e-4);
+  const CommandResult fit = run("fit " + shell_arg(dir / "case.json") + " --quiet --no-soft-tissue --resolution coarse --out " +
+                                shell_arg(dir / "fit"));
+  EXPECT_EQ(fit.code, 0) << fit.output;
+  const CommandResult missing =
+      run("example-case aasce --csv " + shell_arg(dir / "landmarks.csv") + " --line 3 --out " + shell_arg(dir / "other.json"));
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.output.find("landmarks.csv: line 3: no radiograph on this line"), std::string::npos) << missing.output;
+  const CommandResult no_csv = run("example-case aasce --line 2 --out " + shell_arg(dir / "other.json"));
+  EXPECT_EQ(no_csv.code, 2);
+  EXPECT_NE(no_csv.output.find("--csv"), std::string::npos) << no_csv.output;
+  const CommandResult wrong_kind = run("example-case rt_ll --line 2 --out " + shell_arg(dir / "other.json"));
+  EXPECT_EQ(wrong_kind.code, 2);
+  EXPECT_NE(wrong_kind.output.find("aasce only"), std::string::npos) << wrong_kind.output;
+  EXPECT_FALSE(fs::exists(dir / "other.json"));
+}
+
 }  // namespace
 }  // namespace torsomorph
