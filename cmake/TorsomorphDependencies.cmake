@@ -19,13 +19,16 @@ else()
   message(STATUS "torsomorph: MPI off (TORSOMORPH_MPI); sweeps run on the local cores only")
 endif()
 
-# SuiteSparse 5.12 ships neither a CMake config nor a pkg-config file.
+# SuiteSparse 5.12 ships neither a CMake config nor a pkg-config file. Debian's CHOLMOD
+# runs some loops under OpenMP (libgomp); coupling/sparse_cholesky.cpp sets their runtime
+# (omp.h), so the OpenMP runtime is linked explicitly.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 if(NOT TARGET torsomorph_cholmod)
   add_library(torsomorph_cholmod INTERFACE IMPORTED)
   target_include_directories(torsomorph_cholmod INTERFACE "${CHOLMOD_INCLUDE_DIR}")
-  target_link_libraries(torsomorph_cholmod INTERFACE "${CHOLMOD_LIBRARY}")
+  target_link_libraries(torsomorph_cholmod INTERFACE "${CHOLMOD_LIBRARY}" OpenMP::OpenMP_CXX)
 endif()
 
 # TetGen 1.5 (no config). TETLIBRARY selects the library interface and makes TetGen

@@ -1,9 +1,11 @@
 #include "coupling/sparse_cholesky.h"
 
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
 #include <cholmod.h>
+#include <omp.h>
 
 #include "core/errors.h"
 
@@ -13,6 +15,21 @@ namespace {
 // CHOLMOD reports a matrix that is not positive definite as a warning through this
 // handler; the caller reads the status instead.
 void silent_handler(int, const char*, int, const char*) {}
+
+// Debian's CHOLMOD (SuiteSparse 5.12) runs the scatter loops of its supernodal
+// factorization under OpenMP with a team size fixed at compile time (4 threads), beside the
+// threads of the BLAS that does the dense work. On a 2-core machine the idle team's
+// spinning took the cores from OpenBLAS: the default fit's factorizations took 0.47 s with
+// those loops parallel and 0.27 s serial (median of 8 fits each). They run serially unless
+// the user sets OMP_MAX_ACTIVE_LEVELS or OMP_THREAD_LIMIT. (max-active-levels is one value
+// for the whole process; nothing else in torsomorph uses OpenMP.)
+void keep_cholmod_loops_serial() {
+  static const bool done = [] {
+    if (!std::getenv("OMP_MAX_ACTIVE_LEVELS") && !std::getenv("OMP_THREAD_LIMIT")) omp_set_max_active_levels(0);
+    return true;
+  }();
+  (void)done;
+}
 }  // namespace
 
 const char* to_string(CholeskyOptions::Ordering ordering) {
@@ -35,6 +52,7 @@ struct SparseCholesky::Impl {
   CholeskyOptions options;
 
   explicit Impl(const CholeskyOptions& o) : options(o) {
+    keep_cholmod_loops_serial();
     cholmod_start(&common);
     choose_ordering(0);
   }

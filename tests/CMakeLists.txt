@@ -11,7 +11,7 @@ torsomorph_test(multibody_tests
 torsomorph_test(coupling_tests
   SOURCES coupling/assembler_test.cpp coupling/embedded_nodes_test.cpp coupling/embedded_tissue_test.cpp coupling/newton_solver_test.cpp
           coupling/relaxation_solver_test.cpp coupling/sparse_cholesky_test.cpp coupling/tissue_interpolation_test.cpp
-  DEPS torsomorph::coupling torsomorph::fixtures)
+  DEPS torsomorph::coupling torsomorph::fixtures OpenMP::OpenMP_CXX)
 torsomorph_test(fem_tests
   SOURCES fem/box_grid_test.cpp fem/stable_neo_hookean_test.cpp fem/tet_elasticity_test.cpp fem/tet_geometry_test.cpp
   DEPS torsomorph::fem)

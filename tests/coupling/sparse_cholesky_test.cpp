@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
+#include <omp.h>
+
 #include <Eigen/Cholesky>
 
 namespace torsomorph {
@@ -22,6 +26,21 @@ SymmetricPattern dense_pattern(int n, std::vector<double>& values, const Eigen::
     p.col_ptr.push_back(static_cast<int>(p.row_idx.size()));
   }
   return p;
+}
+
+// CHOLMOD's own OpenMP loops are kept serial (their fixed team of 4 spun against OpenBLAS's
+// threads), unless the user chose otherwise through the OpenMP environment.
+TEST(SparseCholesky, KeepsCholmodsOpenMpLoopsSerial) {
+  const SparseCholesky c;
+  if (std::getenv("OMP_MAX_ACTIVE_LEVELS") || std::getenv("OMP_THREAD_LIMIT")) GTEST_SKIP() << "the OpenMP environment is set";
+  EXPECT_EQ(omp_get_max_active_levels(), 0);
+  int team = 0;
+#pragma omp parallel num_threads(4)
+  {
+#pragma omp atomic
+    ++team;
+  }
+  EXPECT_EQ(team, 1);
 }
 
 TEST(SparseCholesky, SolvesPositiveDefiniteSystems) {
