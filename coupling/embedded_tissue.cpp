@@ -51,7 +51,7 @@ double EmbeddedTissue::element(const Configuration& q, int e, const EmbeddedNode
 namespace {
 
 // Elements per chunk: computed in parallel into per-element slots, then combined in order.
-constexpr int kChunk = 2048;
+constexpr int kChunk = 512;
 constexpr int kGrain = 64;
 
 // compute(e, slot) for the elements of a chunk that are not rigid, in parallel, then

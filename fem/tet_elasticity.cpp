@@ -69,12 +69,25 @@ double TetElasticity::derivatives(int e, const Matrix3x4d& xe, Vector12d& g, Mat
   const StableNeoHookean& model = models_[static_cast<size_t>(mesh_.region(e))];
   const Eigen::Matrix3d F = deformation_gradient(e, xe);
   const double V = rest_volume(e);
-  const Matrix9x12d B = tet_deformation_gradient_map(dm_inverse_[static_cast<size_t>(e)]);
+  // dF/dx = B (tet_deformation_gradient_map) has the structure B(3j + i, 3a + i) = G(a, j),
+  // G the shape-function gradients (rows 1-3: Dm^-1; row 0: minus their sum). The products
+  // B^T P and B^T dP/dF B are formed block by block from G (about a third of the dense
+  // products' flops, and no general matrix product for these sizes).
+  const Eigen::Matrix3d& Dinv = dm_inverse_[static_cast<size_t>(e)];
+  Eigen::Matrix<double, 4, 3> G;
+  G.bottomRows<3>() = Dinv;
+  G.row(0) = -Dinv.colwise().sum();
   const Eigen::Matrix3d P = model.stress(F);
-  g = V * B.transpose() * Eigen::Map<const Vector9d>(P.data());
+  for (int a = 0; a < 4; ++a) g.segment<3>(3 * a) = V * (P * G.row(a).transpose());
   if (H) {
     const Matrix9d dPdF = model.stress_derivative(F, projection);
-    *H = V * B.transpose() * dPdF * B;
+    Eigen::Matrix<double, 9, 12> T;  // dP/dF B
+    for (int b = 0; b < 4; ++b) {
+      T.middleCols<3>(3 * b).noalias() = G(b, 0) * dPdF.middleCols<3>(0) + G(b, 1) * dPdF.middleCols<3>(3) + G(b, 2) * dPdF.middleCols<3>(6);
+    }
+    for (int a = 0; a < 4; ++a) {
+      H->middleRows<3>(3 * a).noalias() = (V * G(a, 0)) * T.middleRows<3>(0) + (V * G(a, 1)) * T.middleRows<3>(3) + (V * G(a, 2)) * T.middleRows<3>(6);
+    }
   }
   return V * model.energy_density(F);
 }
