@@ -5,6 +5,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 #include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
@@ -41,6 +42,38 @@ void parallel_ranges(int n, int grain, int threads, const std::function<void(int
   }
   tbb::parallel_for(tbb::blocked_range<int>(0, n, grain), [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); },
                     tbb::simple_partitioner());
+}
+
+void ordered_chunks(int chunks, int buffers, int threads, const std::function<void(int, int)>& compute,
+                    const std::function<void(int, int)>& emit) {
+  if (chunks <= 0) return;
+  buffers = std::max(1, buffers);
+  if (threads == 1 || chunks == 1 || buffers == 1) {
+    for (int c = 0; c < chunks; ++c) {
+      compute(c, c % buffers);
+      emit(c, c % buffers);
+    }
+    return;
+  }
+  // Items leave the last (serial, in-order) stage in chunk order, so chunk c + buffers is
+  // made only after chunk c was emitted: its buffer is free again.
+  int next = 0;
+  tbb::parallel_pipeline(
+      static_cast<size_t>(buffers),
+      tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
+                                  [&](tbb::flow_control& fc) {
+                                    if (next >= chunks) {
+                                      fc.stop();
+                                      return 0;
+                                    }
+                                    return next++;
+                                  }) &
+          tbb::make_filter<int, int>(tbb::filter_mode::parallel,
+                                     [&](int c) {
+                                       compute(c, c % buffers);
+                                       return c;
+                                     }) &
+          tbb::make_filter<int, void>(tbb::filter_mode::serial_in_order, [&](int c) { emit(c, c % buffers); }));
 }
 
 }  // namespace torsomorph

@@ -23,4 +23,12 @@ void parallel_for_each(int n, int jobs, const std::function<void(int)>& task);
 /// does not depend on the number of threads.
 void parallel_ranges(int n, int grain, int threads, const std::function<void(int, int)>& body);
 
+/// For chunk = 0 .. chunks-1: compute(chunk, buffer), then emit(chunk, buffer), with the
+/// emits one at a time in chunk order and computes of later chunks running meanwhile (up to
+/// `buffers` chunks in flight; `buffer` = chunk % buffers names the caller's storage for that
+/// chunk). The emits' order does not depend on the number of threads, so sums they make are
+/// the same to the last bit; `threads` == 1 runs compute and emit alternately on this thread.
+void ordered_chunks(int chunks, int buffers, int threads, const std::function<void(int, int)>& compute,
+                    const std::function<void(int, int)>& emit);
+
 }  // namespace torsomorph

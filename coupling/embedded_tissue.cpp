@@ -50,25 +50,29 @@ double EmbeddedTissue::element(const Configuration& q, int e, const EmbeddedNode
 
 namespace {
 
-// Elements per chunk: computed in parallel into per-element slots, then combined in order.
+// Elements per chunk and chunks in flight: computed in parallel into per-element slots
+// (compute of one chunk beside the emit of the one before), then combined in element order.
 constexpr int kChunk = 512;
+constexpr int kBuffers = 4;
 constexpr int kGrain = 64;
 
-// compute(e, slot) for the elements of a chunk that are not rigid, in parallel, then
-// emit(e, slot) for the same elements in element order; chunk after chunk.
+// compute(e, slot) for the elements that are not rigid, chunk by chunk and in parallel, and
+// emit(e, slot) for the same elements in element order; slot < kChunk * kBuffers.
 template <class Compute, class Emit>
 void in_chunks(int n, const std::vector<char>& rigid, int threads, Compute&& compute, Emit&& emit) {
-  for (int start = 0; start < n; start += kChunk) {
-    const int count = std::min(kChunk, n - start);
-    parallel_ranges(count, kGrain, threads, [&](int begin, int end) {
-      for (int i = begin; i < end; ++i) {
-        if (!rigid[static_cast<size_t>(start + i)]) compute(start + i, i);
-      }
-    });
-    for (int i = 0; i < count; ++i) {
-      if (!rigid[static_cast<size_t>(start + i)]) emit(start + i, i);
-    }
-  }
+  const int chunks = (n + kChunk - 1) / kChunk;
+  ordered_chunks(
+      chunks, kBuffers, threads,
+      [&](int c, int buffer) {
+        for (int e = c * kChunk, end = std::min(n, e + kChunk); e < end; ++e) {
+          if (!rigid[static_cast<size_t>(e)]) compute(e, buffer * kChunk + (e - c * kChunk));
+        }
+      },
+      [&](int c, int buffer) {
+        for (int e = c * kChunk, end = std::min(n, e + kChunk); e < end; ++e) {
+          if (!rigid[static_cast<size_t>(e)]) emit(e, buffer * kChunk + (e - c * kChunk));
+        }
+      });
 }
 
 }  // namespace
@@ -98,7 +102,7 @@ void EmbeddedTissue::add_gradient(const Configuration& q, Eigen::Ref<Eigen::Vect
     EmbeddedNodes::LocalVector g;
   };
   const int n = elasticity_.num_elements();
-  std::vector<Slot> slots(static_cast<size_t>(std::min(n, kChunk)));
+  std::vector<Slot> slots(static_cast<size_t>(std::min(n, kChunk * kBuffers)));
   in_chunks(
       n, rigid_, threads_,
       [&](int e, int i) { element_into(q, e, slots[static_cast<size_t>(i)].group, slots[static_cast<size_t>(i)].g, nullptr, PsdProjection::kNone); },
@@ -125,7 +129,7 @@ void EmbeddedTissue::add_hessian(const Configuration& q, PsdProjection projectio
     }
     return;
   }
-  std::vector<Slot> slots(static_cast<size_t>(std::min(n, kChunk)));
+  std::vector<Slot> slots(static_cast<size_t>(std::min(n, kChunk * kBuffers)));
   in_chunks(
       n, rigid_, threads_,
       [&](int e, int i) {
@@ -148,7 +152,7 @@ double EmbeddedTissue::add_all(const Configuration& q, Eigen::Ref<Eigen::VectorX
     double energy = 0.0;
   };
   const int n = elasticity_.num_elements();
-  std::vector<Slot> slots(static_cast<size_t>(std::min(n, kChunk)));
+  std::vector<Slot> slots(static_cast<size_t>(std::min(n, kChunk * kBuffers)));
   double energy = 0.0;
   in_chunks(
       n, rigid_, threads_,

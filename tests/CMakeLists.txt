@@ -2,7 +2,7 @@
 # The coarse template of tests/template_fixture.h is cached here, shared by the test processes.
 add_compile_definitions(TORSOMORPH_TEST_CACHE_DIR="${PROJECT_BINARY_DIR}/test-template-cache")
 torsomorph_test(core_tests
-  SOURCES core/configuration_test.cpp core/finite_difference_test.cpp core/output_dir_test.cpp core/psd_test.cpp core/so3_test.cpp
+  SOURCES core/configuration_test.cpp core/finite_difference_test.cpp core/output_dir_test.cpp core/parallel_test.cpp core/psd_test.cpp core/so3_test.cpp
           core/svg_test.cpp
   DEPS torsomorph::core)
 torsomorph_test(multibody_tests
