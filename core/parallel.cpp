@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <dlfcn.h>
+
 #include <tbb/blocked_range.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
@@ -17,6 +19,44 @@ int job_count(int jobs) {
   return jobs > 0 ? std::min(jobs, available) : available;
 }
 
+namespace {
+
+// OpenBLAS's thread count, when the BLAS in this process is OpenBLAS (looked up at run time,
+// so that any BLAS links). CHOLMOD's dense work runs in it.
+class BlasThreads {
+ public:
+  BlasThreads()
+      : get_(reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"))),
+        set_(reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {}
+  int get() const { return get_ && set_ ? get_() : 0; }
+  void set(int n) const {
+    if (get_ && set_ && n > 0) set_(n);
+  }
+
+ private:
+  int (*get_)();
+  void (*set_)(int);
+};
+
+// While tasks run side by side, each one's BLAS calls run on its own thread: several fits
+// each factorizing on all cores oversubscribe them (40 AASCE fits, coarse, 2 at a time on 2
+// cores: 75 s with the BLAS on 2 threads per fit, most of it spinning, against 19 s).
+class SingleThreadedBlas {
+ public:
+  SingleThreadedBlas() : before_(blas_.get()) { blas_.set(1); }
+  ~SingleThreadedBlas() { blas_.set(before_); }
+  SingleThreadedBlas(const SingleThreadedBlas&) = delete;
+  SingleThreadedBlas& operator=(const SingleThreadedBlas&) = delete;
+
+ private:
+  BlasThreads blas_;
+  int before_;
+};
+
+}  // namespace
+
+int blas_threads() { return BlasThreads().get(); }
+
 void parallel_for_each(int n, int jobs, const std::function<void(int)>& task) {
   if (n <= 0) return;
   const int threads = std::min(job_count(jobs), n);
@@ -24,6 +64,7 @@ void parallel_for_each(int n, int jobs, const std::function<void(int)>& task) {
     for (int i = 0; i < n; ++i) task(i);
     return;
   }
+  const SingleThreadedBlas blas;
   // One index per task (fits take seconds each): simple_partitioner with grain 1.
   tbb::task_arena arena(threads);
   arena.execute([&] {

@@ -11,9 +11,14 @@ namespace torsomorph {
 /// this process may run on (its CPU affinity, which MPI launchers narrow to one core each).
 int job_count(int jobs);
 
+/// OpenBLAS's current thread count; 0 when the process's BLAS is not OpenBLAS.
+int blas_threads();
+
 /// Calls `task(i)` for i in [0, n), at most job_count(jobs) at a time,
 /// each index once, in no particular order. Returns when all have returned; the first
-/// exception a task throws is rethrown here (the other tasks may then not run).
+/// exception a task throws is rethrown here (the other tasks may then not run). While more
+/// than one task runs at a time, OpenBLAS (when it is the process's BLAS) runs on one thread
+/// per calling task, and gets its thread count back afterwards.
 void parallel_for_each(int n, int jobs, const std::function<void(int)>& task);
 
 /// Calls `body(begin, end)` on consecutive ranges covering [0, n) of about `grain` indices,

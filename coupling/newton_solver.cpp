@@ -85,7 +85,9 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
 
   bool use_exact = opt.hessian == HessianMode::kExact || (opt.hessian == HessianMode::kAdaptive && opt.exact_first);
   bool chord_ready = false;
-  // the factor holds the exact Hessian of the last iterate, and a full step was taken
+  // the factor holds the exact Hessian of an earlier iterate, and full steps were taken since
+  int chord_steps = 0;             // chord steps taken with the current factor
+  double last_decrement = 0.0;     // decrement of the last accepted step
   double energy = 0.0;
   Eigen::VectorXd g;
   auto finish = [&](bool converged, std::string status) {
@@ -101,6 +103,7 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
       report.time_factorization += h.time_factorization;
       report.time_solve += h.time_solve;
       report.time_line_search += h.time_line_search;
+      report.factorizations += h.factorizations;
     }
     report.time_total = seconds_since(t_start);
     return report;
@@ -146,9 +149,11 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
     // the decrement and step to within the relative change of the Hessian over that small
     // step (about the step itself, 1e-6 or less here). Both at most half their tolerances
     // count as converged; no factorization is made only to confirm it.
+    Eigen::VectorXd dx;
+    bool chord_step = false;
     if (chord_ready && opt.scaled_residual_tolerance <= 0.0) {
       const auto t = Clock::now();
-      const Eigen::VectorXd chord = -cholesky.solve(g);
+      Eigen::VectorXd chord = -cholesky.solve(g);
       it.time_solve += seconds_since(t);
       const StepSize st = step_size(q.layout(), chord);
       const double decrement = -0.5 * g.dot(chord);
@@ -156,16 +161,27 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
           st.translation <= 0.5 * opt.step_tolerance * length && st.rotation <= 0.5 * opt.step_tolerance) {
         it.decrement = decrement;
         it.exact_hessian = true;
+        it.chord = true;
         report.history.push_back(it);
         if (opt.on_iteration) opt.on_iteration(it);
         return finish(true, "converged");
+      }
+      // Not yet converged, but in the quadratic phase (the decrement fell by at least
+      // chord_decrement_ratio over the last step): the chord step -H_prev^-1 g, within the
+      // Hessian's relative change over these small steps of the Newton step, saves a
+      // Hessian and its factorization (Shamanskii's method).
+      if (decrement > 0.0 && chord_steps < opt.max_chord_steps && decrement <= opt.chord_decrement_ratio * last_decrement) {
+        dx = std::move(chord);
+        chord_step = true;
+        ++chord_steps;
+        it.chord = true;
+        it.exact_hessian = true;
       }
     }
     chord_ready = false;
 
     // Newton direction: the exact Hessian when wanted and positive definite, otherwise the
     // projected one, shifted along the diagonal if even that cannot be factorized.
-    Eigen::VectorXd dx;
     bool residual_met = false;
     auto direction = [&](bool exact) {
       auto t = Clock::now();
@@ -186,6 +202,7 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
       }
       t = Clock::now();
       bool ok = cholesky.factorize(assembler.values());
+      ++it.factorizations;
       if (!ok && !exact) {
         double mean_diag = 0.0;
         for (int d : assembler.pattern().diagonal) mean_diag += std::abs(assembler.values()[static_cast<size_t>(d)]);
@@ -193,6 +210,7 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
         double shift = 1e-12 * mean_diag;
         for (int r = 0; r < opt.max_regularization && !ok; ++r, shift *= 100.0) {
           ok = cholesky.factorize(assembler.values(), shift);
+          ++it.factorizations;
           if (ok) it.shift = shift;
         }
       }
@@ -203,13 +221,14 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
       it.time_solve += seconds_since(t);
       return g.dot(dx) < 0.0;
     };
-    bool have_direction = false;
-    if (use_exact) {
+    bool have_direction = chord_step;
+    if (use_exact && !chord_step) {
       have_direction = direction(true);
       it.exact_hessian = have_direction;
       if (!have_direction && !residual_met && opt.hessian == HessianMode::kAdaptive) use_exact = false;
     }
     if (!have_direction && !residual_met) have_direction = direction(false);
+    if (have_direction && !chord_step) chord_steps = 0;
     if (residual_met) {
       report.history.push_back(it);
       if (opt.on_iteration) opt.on_iteration(it);
@@ -223,7 +242,7 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
     it.decrement = -0.5 * g.dot(dx);
     const StepSize full = step_size(q.layout(), dx);
     const bool decrement_small = it.decrement <= opt.energy_tolerance * std::max(std::abs(energy), opt.energy_floor);
-    if (opt.scaled_residual_tolerance <= 0.0 && decrement_small && full.translation <= opt.step_tolerance * length &&
+    if (!chord_step && opt.scaled_residual_tolerance <= 0.0 && decrement_small && full.translation <= opt.step_tolerance * length &&
         full.rotation <= opt.step_tolerance) {
       report.history.push_back(it);
       if (opt.on_iteration) opt.on_iteration(it);
@@ -236,7 +255,14 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
     if (full.rotation > opt.max_rotation_step) s = opt.max_rotation_step / full.rotation;
     for (const Energy* e : energies) s = std::min(s, e->max_step_size(q, dx));
     const double slope = g.dot(dx);
-    const double roundoff = 64.0 * eps * std::abs(energy);
+    // Where the predicted decrease is already within the energy tolerance, the energy's own
+    // noise (re-orthonormalized rotations under the large, balanced joint torques: about
+    // 1e-13 J on the spine chain) can exceed it; a step along an exact or chord direction is
+    // then taken for the step test alone and accepted unless the energy rises by more than
+    // that tolerance. Projected directions keep the round-off allowance.
+    const double roundoff = (decrement_small && it.exact_hessian)
+                                ? std::max(64.0 * eps * std::abs(energy), opt.energy_tolerance * std::max(std::abs(energy), opt.energy_floor))
+                                : 64.0 * eps * std::abs(energy);
     bool accepted = false;
     Configuration trial;
     double e_accepted = energy;
@@ -265,6 +291,13 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
       }
     }
     it.time_line_search = seconds_since(t0);
+    if (!accepted && chord_step) {
+      // The previous factor's direction is no good here: the next iteration factorizes.
+      report.iterations = k + 1;
+      report.history.push_back(it);
+      if (opt.on_iteration) opt.on_iteration(it);
+      continue;
+    }
     if (!accepted) {
       report.history.push_back(it);
       if (opt.on_iteration) opt.on_iteration(it);
@@ -278,6 +311,7 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
     q = std::move(trial);
     if (opt.hessian == HessianMode::kAdaptive && s >= 1.0) use_exact = true;
     chord_ready = it.exact_hessian && it.shift == 0.0 && s == 1.0;
+    last_decrement = it.decrement;
 
     report.iterations = k + 1;
     report.history.push_back(it);
@@ -293,7 +327,7 @@ std::string convergence_csv(const NewtonReport& report) {
   for (const NewtonIteration& it : report.history) {
     out << it.iteration << ',' << it.energy << ',' << it.gradient_norm << ',' << it.decrement << ',' << it.step << ','
         << it.max_translation << ',' << it.max_rotation << ',' << it.line_search_trials << ',' << it.shift << ','
-        << (it.exact_hessian ? "exact" : "projected") << ',' << it.time_assembly << ',' << it.time_factorization
+        << (it.chord ? "chord" : it.exact_hessian ? "exact" : "projected") << ',' << it.time_assembly << ',' << it.time_factorization
         << ',' << it.time_solve << ',' << it.time_line_search << '\n';
   }
   return out.str();

@@ -63,6 +63,14 @@ struct NewtonOptions {
   /// falling, at most this many times (0: never).
   int max_extrapolation = 6;
   double extrapolation_ratio = 1.5;
+  /// Chord steps: after a full step along an exact Newton direction, an iterate whose
+  /// decrement under that step's factor is at most chord_decrement_ratio times the step's
+  /// own decrement (the quadratic phase, where the Hessian hardly changes any more) steps
+  /// along -H_prev^-1 g without a new Hessian or factorization, and so on while each such
+  /// step cuts the decrement by that ratio, at most max_chord_steps times per factorization
+  /// (0: never).
+  int max_chord_steps = 3;
+  double chord_decrement_ratio = 1e-3;
   /// Safeguard for the rotation log maps: no body rotates more than this per iteration [rad].
   double max_rotation_step = 0.5;
   /// Regularization attempts when a factorization fails: shift = 1e-12 * 100^k * mean diagonal.
@@ -95,6 +103,8 @@ struct NewtonIteration {
   double shift = 0.0;           ///< diagonal regularization added to the Hessian
   double scaled_residual = 0.0; ///< g^T D^-1 g / max(|E|, floor) at the start of the iteration
   bool exact_hessian = false;   ///< false: projected
+  bool chord = false;           ///< the step (or the convergence test) used the previous iterate's factor
+  int factorizations = 0;       ///< numerical factorizations made (failed and shifted attempts included)
   double time_assembly = 0.0;   ///< energy, gradient and Hessian [s]
   double time_factorization = 0.0;
   double time_solve = 0.0;
@@ -117,6 +127,7 @@ struct NewtonReport {
   double time_total = 0.0;
   double time_analysis = 0.0;  ///< pattern and symbolic factorization, once (0 when reused)
   bool reused_analysis = false;  ///< the workspace's pattern and symbolic factorization served
+  int factorizations = 0;  ///< numerical factorizations over the history (failed attempts included)
   /// Sums over every iteration of the history, the last (converged or failed) one included.
   double time_assembly = 0.0;
   double time_factorization = 0.0;

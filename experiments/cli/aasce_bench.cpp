@@ -23,7 +23,7 @@ struct AasceFit {
   const AasceRadiograph* radiograph = nullptr;
   bool converged = false;
   std::string status, error;
-  int iterations = 0;
+  int iterations = 0, factorizations = 0;
   double seconds = 0.0, initial_energy = 0.0, factorization_s = 0.0;
   bool warm = false;
   int collapsed = 0;
@@ -73,6 +73,7 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
       f.converged = r.converged();
       f.status = r.report.status;
       f.iterations = r.report.iterations;
+      f.factorizations = r.report.factorizations;
       f.seconds = r.report.time_total;
       f.initial_energy = r.report.initial_energy;
       f.factorization_s = r.report.time_factorization;
@@ -88,9 +89,9 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
   });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  std::vector<int> iterations;
+  std::vector<int> iterations, factorizations;
   std::map<int, int> histogram;
-  int failed = 0, refused = 0, over12 = 0, warm = 0;
+  int failed = 0, refused = 0, over12 = 0, factorizations_over12 = 0, warm = 0;
   std::map<std::string, int> cold_reasons;
   double seconds = 0.0;
   for (const AasceFit& f : fits) {
@@ -102,8 +103,10 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
     if (f.warm) ++warm;
     else if (!f.warm_note.empty()) ++cold_reasons[f.warm_note];
     iterations.push_back(f.iterations);
+    factorizations.push_back(f.factorizations);
     ++histogram[f.iterations];
     if (f.iterations > 12) ++over12;
+    if (f.factorizations > 12) ++factorizations_over12;
     seconds += f.seconds;
   }
   char line[256];
@@ -118,6 +121,10 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
   std::snprintf(line, sizeof line, "Newton iterations: median %.1f, 90th percentile %.1f, max %d; over 12: %d; mean solve %.2f s\n",
                 percentile(iterations, 0.5), percentile(iterations, 0.9), iterations.empty() ? 0 : *std::max_element(iterations.begin(), iterations.end()),
                 over12, iterations.empty() ? 0.0 : seconds / static_cast<double>(iterations.size()));
+  out << line;
+  std::snprintf(line, sizeof line, "Hessian factorizations (chord steps and failed exact attempts: see docs/mechanics.md): median %.1f, 90th percentile %.1f, max %d; over 12: %d\n",
+                percentile(factorizations, 0.5), percentile(factorizations, 0.9),
+                factorizations.empty() ? 0 : *std::max_element(factorizations.begin(), factorizations.end()), factorizations_over12);
   out << line;
   std::snprintf(line, sizeof line, "warm start used in %d of %zu fits\n", warm, iterations.size());
   out << line;
@@ -159,11 +166,11 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
   if (!o.results.empty()) {
     std::ofstream csv(o.results);
     if (!csv) throw InputError(o.results.string(), "", "cannot be written");
-    csv << "image,line,cobb1_deg,cobb2_deg,cobb3_deg,converged,status,iterations,solve_s,factorization_s,initial_energy_J,warm_start,collapsed_at_start\n";
+    csv << "image,line,cobb1_deg,cobb2_deg,cobb3_deg,converged,status,iterations,factorizations,solve_s,factorization_s,initial_energy_J,warm_start,collapsed_at_start\n";
     for (const AasceFit& f : fits) {
       csv << f.radiograph->image << ',' << f.radiograph->line << ',' << f.radiograph->cobb_deg[0] << ',' << f.radiograph->cobb_deg[1] << ','
           << f.radiograph->cobb_deg[2] << ',' << (f.converged ? 1 : 0) << ',' << (f.error.empty() ? f.status : "refused") << ','
-          << f.iterations << ',' << f.seconds << ',' << f.factorization_s << ',' << f.initial_energy << ',' << (f.warm ? 1 : 0) << ',' << f.collapsed << '\n';
+          << f.iterations << ',' << f.factorizations << ',' << f.seconds << ',' << f.factorization_s << ',' << f.initial_energy << ',' << (f.warm ? 1 : 0) << ',' << f.collapsed << '\n';
     }
   }
   return failed == 0 && refused == 0 ? 0 : 3;

@@ -72,6 +72,7 @@ nlohmann::json to_json(const NewtonReport& r) {
   j["converged"] = r.converged;
   j["status"] = r.status;
   j["iterations"] = r.iterations;
+  j["factorizations"] = r.factorizations;
   j["unknowns"] = r.unknowns;
   j["hessian_nonzeros_upper"] = r.hessian_nonzeros;
   j["factor_nonzeros"] = r.factor_nonzeros;
@@ -93,7 +94,7 @@ nlohmann::json to_json(const NewtonReport& r) {
                  {"max_rotation_rad", it.max_rotation},
                  {"line_search_trials", it.line_search_trials},
                  {"shift", it.shift},
-                 {"hessian", it.exact_hessian ? "exact" : "projected"}});
+                 {"hessian", it.chord ? "chord" : it.exact_hessian ? "exact" : "projected"}});
   }
   j["history"] = h;
   return j;

@@ -38,6 +38,7 @@ TEST(NewtonSolver, SpineChainPulledToThreeTargetsConvergesQuadraticallyWithMonot
   NewtonOptions opt;
   opt.energy_tolerance = 1e-15;
   opt.step_tolerance = 1e-12;
+  opt.max_chord_steps = 0;  // Newton's own rate (chord steps: ChordStepsSaveFactorizations...)
   const NewtonReport r = newton_solve({&chain.joints, &chain.targets}, q, opt);
   ASSERT_TRUE(r.converged) << r.status;
   EXPECT_EQ(r.unknowns, 17 * 6);
@@ -69,7 +70,7 @@ TEST(NewtonSolver, FixedUnknownsStayPutAndTheOthersReachTheirEquilibrium) {
   const Eigen::VectorXd g0 = total_gradient({&chain.joints}, q);
   ASSERT_GT(g0.norm(), 1.0);
   const NewtonReport r = newton_solve({&chain.joints}, q, opt);
-  ASSERT_TRUE(r.converged) << r.status;
+  ASSERT_TRUE(r.converged) << r.status << "\n" << convergence_csv(r);
   EXPECT_EQ((q.body(t1).t - t1_prescribed.t).norm(), 0.0);
   EXPECT_LT((q.body(t1).R - t1_prescribed.R).norm(), 1e-14);  // retractions re-orthonormalize
   EXPECT_EQ((q.body(l5).t - l5_prescribed.t).norm(), 0.0);
@@ -222,7 +223,10 @@ TEST(NewtonSolver, ConvergenceIsConfirmedWithoutAFactorization) {
   const NewtonReport r = newton_solve({&chain.joints, &chain.targets}, q);
   ASSERT_TRUE(r.converged) << r.status;
   ASSERT_GE(r.history.size(), 2u);
-  for (size_t k = 0; k + 1 < r.history.size(); ++k) EXPECT_GT(r.history[k].time_factorization, 0.0) << k;
+  for (size_t k = 0; k + 1 < r.history.size(); ++k) {
+    EXPECT_TRUE(r.history[k].chord || r.history[k].time_factorization > 0.0) << k;
+  }
+  EXPECT_TRUE(r.history.back().chord);
   EXPECT_EQ(r.history.back().time_factorization, 0.0) << "the confirming iterate factorized\n" << convergence_csv(r);
   EXPECT_LT(r.history.back().decrement, 1e-14 * r.final_energy);
   // The same equilibrium as a solve with tolerances a thousand times tighter.
@@ -271,6 +275,49 @@ TEST(NewtonSolver, FullStepsAreExtendedWhereTheEnergyIsFlatterThanItsHessian) {
   ASSERT_TRUE(linear.converged) << linear.status;
   EXPECT_GT(linear.iterations, 30);
   for (const NewtonIteration& it : linear.history) EXPECT_LE(it.step, 1.0);
+}
+
+// In the quadratic phase, steps with the previous factor (Shamanskii) replace Newton steps
+// that would each assemble and factorize a Hessian: fewer factorizations, the same
+// equilibrium, the energy still monotone.
+TEST(NewtonSolver, ChordStepsSaveFactorizationsAndReachTheSameEquilibrium) {
+  auto factorizations = [](const NewtonReport& r) {
+    int n = 0;
+    for (const NewtonIteration& it : r.history) n += it.time_factorization > 0.0;
+    return n;
+  };
+  auto chords = [](const NewtonReport& r) {
+    int n = 0;
+    for (const NewtonIteration& it : r.history) n += it.chord && it.step > 0.0;
+    return n;
+  };
+  int saved = 0;
+  for (const double weight : {1e5, 1e8, 1e12}) {
+    SCOPED_TRACE(weight);
+    SpineChain chain = make_spine_chain();
+    add_scoliosis_targets(chain, weight);
+    Configuration with = chain.rest, without = chain.rest;
+    NewtonOptions none;
+    none.max_chord_steps = 0;
+    const NewtonReport a = newton_solve({&chain.joints, &chain.targets}, with);
+    const NewtonReport b = newton_solve({&chain.joints, &chain.targets}, without, none);
+    ASSERT_TRUE(a.converged) << a.status << "\n" << convergence_csv(a);
+    ASSERT_TRUE(b.converged) << b.status;
+    expect_monotone(a);
+    EXPECT_EQ(chords(b), 0);
+    EXPECT_LE(factorizations(a), factorizations(b));
+    saved += factorizations(b) - factorizations(a);
+    for (const NewtonIteration& it : a.history) {
+      if (it.chord) {
+        EXPECT_EQ(it.time_factorization, 0.0);
+      }
+    }
+    for (int k = 0; k < with.num_bodies(); ++k) {
+      EXPECT_LT((with.body(k).t - without.body(k).t).norm(), 1e-8) << k;
+      EXPECT_LT((with.body(k).R - without.body(k).R).norm(), 1e-8) << k;
+    }
+  }
+  EXPECT_GT(saved, 0) << "no chord step replaced a factorization";
 }
 
 }  // namespace torsomorph

@@ -3,10 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <stdexcept>
+#include <vector>
 
 #include <omp.h>
 
 #include <Eigen/Cholesky>
+
+#include "core/parallel.h"
 
 namespace torsomorph {
 namespace {
@@ -41,6 +45,22 @@ TEST(SparseCholesky, KeepsCholmodsOpenMpLoopsSerial) {
     ++team;
   }
   EXPECT_EQ(team, 1);
+}
+
+// Fits side by side each factorize on one BLAS thread (several fits with a multi-threaded
+// BLAS each oversubscribe the cores); a single fit keeps all of them.
+TEST(SparseCholesky, RunsTheBlasOnOneThreadPerTaskWhileTasksRunSideBySide) {
+  const int before = blas_threads();
+  if (before == 0) GTEST_SKIP() << "the BLAS of this process is not OpenBLAS";
+  if (job_count(2) < 2) GTEST_SKIP() << "one core";
+  std::vector<int> seen(4, -1);
+  parallel_for_each(4, 2, [&](int i) { seen[static_cast<size_t>(i)] = blas_threads(); });
+  for (int s : seen) EXPECT_EQ(s, 1);
+  EXPECT_EQ(blas_threads(), before);
+  parallel_for_each(2, 1, [&](int i) { seen[static_cast<size_t>(i)] = blas_threads(); });
+  EXPECT_EQ(seen[0], before);
+  EXPECT_THROW(parallel_for_each(4, 2, [](int i) { if (i == 1) throw std::runtime_error("task"); }), std::runtime_error);
+  EXPECT_EQ(blas_threads(), before) << "restored after an exception";
 }
 
 TEST(SparseCholesky, SolvesPositiveDefiniteSystems) {
