@@ -170,7 +170,10 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
       // chord_decrement_ratio over the last step): the chord step -H_prev^-1 g, within the
       // Hessian's relative change over these small steps of the Newton step, saves a
       // Hessian and its factorization (Shamanskii's method).
-      if (decrement > 0.0 && chord_steps < opt.max_chord_steps && decrement <= opt.chord_decrement_ratio * last_decrement) {
+      // A chord step that followed another may continue at a tenfold looser ratio: it has
+      // shown the contraction of this factor.
+      const double ratio = chord_steps > 0 ? 10.0 * opt.chord_decrement_ratio : opt.chord_decrement_ratio;
+      if (decrement > 0.0 && chord_steps < opt.max_chord_steps && decrement <= ratio * last_decrement) {
         dx = std::move(chord);
         chord_step = true;
         ++chord_steps;

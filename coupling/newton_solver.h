@@ -67,8 +67,8 @@ struct NewtonOptions {
   /// decrement under that step's factor is at most chord_decrement_ratio times the step's
   /// own decrement (the quadratic phase, where the Hessian hardly changes any more) steps
   /// along -H_prev^-1 g without a new Hessian or factorization, and so on while each such
-  /// step cuts the decrement by that ratio, at most max_chord_steps times per factorization
-  /// (0: never).
+  /// step cuts the decrement by ten times that ratio, at most max_chord_steps times per
+  /// factorization (0: never).
   int max_chord_steps = 3;
   double chord_decrement_ratio = 1e-3;
   /// Safeguard for the rotation log maps: no body rotates more than this per iteration [rad].
