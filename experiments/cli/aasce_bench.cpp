@@ -23,7 +23,7 @@ struct AasceFit {
   const AasceRadiograph* radiograph = nullptr;
   bool converged = false;
   std::string status, error;
-  int iterations = 0, factorizations = 0;
+  int iterations = 0, factorizations = 0, hessians = 0;
   double seconds = 0.0, initial_energy = 0.0, factorization_s = 0.0;
   bool warm = false;
   int collapsed = 0;
@@ -74,6 +74,7 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
       f.status = r.report.status;
       f.iterations = r.report.iterations;
       f.factorizations = r.report.factorizations;
+      for (const NewtonIteration& it : r.report.history) f.hessians += it.factorizations > 0 && it.step > 0.0;
       f.seconds = r.report.time_total;
       f.initial_energy = r.report.initial_energy;
       f.factorization_s = r.report.time_factorization;
@@ -89,9 +90,9 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
   });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  std::vector<int> iterations, factorizations;
+  std::vector<int> iterations, factorizations, hessians;
   std::map<int, int> histogram;
-  int failed = 0, refused = 0, over12 = 0, factorizations_over12 = 0, warm = 0;
+  int failed = 0, refused = 0, over12 = 0, factorizations_over12 = 0, hessians_over12 = 0, warm = 0;
   std::map<std::string, int> cold_reasons;
   double seconds = 0.0;
   for (const AasceFit& f : fits) {
@@ -104,6 +105,8 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
     else if (!f.warm_note.empty()) ++cold_reasons[f.warm_note];
     iterations.push_back(f.iterations);
     factorizations.push_back(f.factorizations);
+    hessians.push_back(f.hessians);
+    if (f.hessians > 12) ++hessians_over12;
     ++histogram[f.iterations];
     if (f.iterations > 12) ++over12;
     if (f.factorizations > 12) ++factorizations_over12;
@@ -122,26 +125,35 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
                 percentile(iterations, 0.5), percentile(iterations, 0.9), iterations.empty() ? 0 : *std::max_element(iterations.begin(), iterations.end()),
                 over12, iterations.empty() ? 0.0 : seconds / static_cast<double>(iterations.size()));
   out << line;
-  std::snprintf(line, sizeof line, "Hessian factorizations (chord steps and failed exact attempts: see docs/mechanics.md): median %.1f, 90th percentile %.1f, max %d; over 12: %d\n",
+  std::snprintf(line, sizeof line, "of them steps with a new Hessian (the others: chord steps, docs/mechanics.md): median %.1f, 90th percentile %.1f, max %d; over 12: %d\n",
+                percentile(hessians, 0.5), percentile(hessians, 0.9), hessians.empty() ? 0 : *std::max_element(hessians.begin(), hessians.end()),
+                hessians_over12);
+  out << line;
+  std::snprintf(line, sizeof line, "Hessian factorizations (failed exact attempts included): median %.1f, 90th percentile %.1f, max %d; over 12: %d\n",
                 percentile(factorizations, 0.5), percentile(factorizations, 0.9),
                 factorizations.empty() ? 0 : *std::max_element(factorizations.begin(), factorizations.end()), factorizations_over12);
   out << line;
   std::snprintf(line, sizeof line, "warm start used in %d of %zu fits\n", warm, iterations.size());
   out << line;
   for (const auto& [why, count] : cold_reasons) out << "  not used in " << count << ": " << why << "\n";
-  out << "by the major Cobb angle (cobb1): radiographs, median and maximum iterations, more than 12\n";
+  out << "by the major Cobb angle (cobb1): radiographs; iterations: median, maximum, more than 12; steps with a new Hessian: the same\n";
   const double edges[] = {0.0, 20.0, 40.0, 60.0, 1e9};
   for (int b = 0; b < 4; ++b) {
-    std::vector<int> in;
+    std::vector<int> in, in_h;
     for (const AasceFit& f : fits) {
-      if (f.error.empty() && f.radiograph->cobb_deg[0] >= edges[b] && f.radiograph->cobb_deg[0] < edges[b + 1]) in.push_back(f.iterations);
+      if (f.error.empty() && f.radiograph->cobb_deg[0] >= edges[b] && f.radiograph->cobb_deg[0] < edges[b + 1]) {
+        in.push_back(f.iterations);
+        in_h.push_back(f.hessians);
+      }
     }
     if (in.empty()) continue;
-    const int over = static_cast<int>(std::count_if(in.begin(), in.end(), [](int n) { return n > 12; }));
-    if (b < 3) std::snprintf(line, sizeof line, "  %2.0f-%2.0f deg  %4zu  %5.1f  %3d  %3d\n", edges[b], edges[b + 1], in.size(), percentile(in, 0.5),
-                             *std::max_element(in.begin(), in.end()), over);
-    else std::snprintf(line, sizeof line, "  %2.0f+ deg    %4zu  %5.1f  %3d  %3d\n", edges[b], in.size(), percentile(in, 0.5),
-                       *std::max_element(in.begin(), in.end()), over);
+    auto over = [](const std::vector<int>& v) { return static_cast<int>(std::count_if(v.begin(), v.end(), [](int n) { return n > 12; })); };
+    char bin[32];
+    if (b < 3) std::snprintf(bin, sizeof bin, "%2.0f-%2.0f deg", edges[b], edges[b + 1]);
+    else std::snprintf(bin, sizeof bin, "%2.0f+ deg  ", edges[b]);
+    std::snprintf(line, sizeof line, "  %s  %4zu  %5.1f  %3d  %3d   %5.1f  %3d  %3d\n", bin, in.size(), percentile(in, 0.5),
+                  *std::max_element(in.begin(), in.end()), over(in), percentile(in_h, 0.5), *std::max_element(in_h.begin(), in_h.end()),
+                  over(in_h));
     out << line;
   }
   out << "iterations  fits\n";
@@ -166,11 +178,11 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
   if (!o.results.empty()) {
     std::ofstream csv(o.results);
     if (!csv) throw InputError(o.results.string(), "", "cannot be written");
-    csv << "image,line,cobb1_deg,cobb2_deg,cobb3_deg,converged,status,iterations,factorizations,solve_s,factorization_s,initial_energy_J,warm_start,collapsed_at_start\n";
+    csv << "image,line,cobb1_deg,cobb2_deg,cobb3_deg,converged,status,iterations,hessian_steps,factorizations,solve_s,factorization_s,initial_energy_J,warm_start,collapsed_at_start\n";
     for (const AasceFit& f : fits) {
       csv << f.radiograph->image << ',' << f.radiograph->line << ',' << f.radiograph->cobb_deg[0] << ',' << f.radiograph->cobb_deg[1] << ','
           << f.radiograph->cobb_deg[2] << ',' << (f.converged ? 1 : 0) << ',' << (f.error.empty() ? f.status : "refused") << ','
-          << f.iterations << ',' << f.factorizations << ',' << f.seconds << ',' << f.factorization_s << ',' << f.initial_energy << ',' << (f.warm ? 1 : 0) << ',' << f.collapsed << '\n';
+          << f.iterations << ',' << f.hessians << ',' << f.factorizations << ',' << f.seconds << ',' << f.factorization_s << ',' << f.initial_energy << ',' << (f.warm ? 1 : 0) << ',' << f.collapsed << '\n';
     }
   }
   return failed == 0 && refused == 0 ? 0 : 3;

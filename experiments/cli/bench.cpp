@@ -26,12 +26,14 @@ namespace torsomorph {
 namespace {
 
 struct Totals {
-  int solves = 0, iterations = 0;
+  int solves = 0, iterations = 0, evaluated = 0, factorizations = 0;
   double total = 0, analysis = 0, assembly = 0, factorization = 0, solve = 0, line_search = 0;
   NewtonReport last;
   void add(const NewtonReport& r) {
     ++solves;
     iterations += r.iterations;
+    evaluated += static_cast<int>(r.history.size());
+    factorizations += r.factorizations;
     total += r.time_total;
     analysis += r.time_analysis;
     assembly += r.time_assembly;
@@ -43,16 +45,18 @@ struct Totals {
 };
 
 void print(std::ostream& out, const std::string& title, const Totals& t) {
-  // Every iterate is assembled and factorized (the last one to confirm convergence).
-  const double it = std::max(1, t.iterations + t.solves);
+  // Per evaluated iterate (the last one only confirms convergence, with the previous factor).
+  const double it = std::max(1, t.evaluated);
   char line[256];
   out << title << "\n";
   std::snprintf(line, sizeof line, "  unknowns %d, Hessian nonzeros (upper) %lld, factor nonzeros %.0f, ordering %s\n",
                 t.last.unknowns, static_cast<long long>(t.last.hessian_nonzeros), t.last.factor_nonzeros,
                 t.last.ordering.c_str());
   out << line;
-  std::snprintf(line, sizeof line, "  %d solves, %.1f Newton steps per solve, %s\n", t.solves,
-                static_cast<double>(t.iterations) / t.solves, t.last.status.c_str());
+  std::snprintf(line, sizeof line, "  %d solves, %.1f Newton steps (chord steps included) and %.1f factorizations per solve, %s\n", t.solves,
+                static_cast<double>(t.iterations) / t.solves, static_cast<double>(t.factorizations) / t.solves, t.last.status.c_str());
+  out << line;
+  std::snprintf(line, sizeof line, "  per factorization: %.3f ms\n", 1e3 * t.factorization / std::max(1, t.factorizations));
   out << line;
   std::snprintf(line, sizeof line, "  per solve: total %.3f ms, symbolic analysis %.3f ms\n",
                 1e3 * t.total / t.solves, 1e3 * t.analysis / t.solves);
