@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <stdexcept>
 
 #include <cholmod.h>
@@ -16,21 +17,35 @@ namespace {
 // handler; the caller reads the status instead.
 void silent_handler(int, const char*, int, const char*) {}
 
-// Debian's CHOLMOD (SuiteSparse 5.12) runs the scatter loops of its supernodal
-// factorization under OpenMP with a team size fixed at compile time (4 threads), beside the
-// threads of the BLAS that does the dense work. On a 2-core machine the idle team's
-// spinning took the cores from OpenBLAS: the default fit's factorizations took 0.47 s with
-// those loops parallel and 0.27 s serial (median of 8 fits each). They run serially unless
-// the user sets OMP_MAX_ACTIVE_LEVELS or OMP_THREAD_LIMIT. (max-active-levels is one value
-// for the whole process; nothing else in torsomorph uses OpenMP.)
-void keep_cholmod_loops_serial() {
-  static const bool done = [] {
-    if (!std::getenv("OMP_MAX_ACTIVE_LEVELS") && !std::getenv("OMP_THREAD_LIMIT")) omp_set_max_active_levels(0);
-    return true;
-  }();
-  (void)done;
+bool openmp_environment_set() {
+  static const bool set = std::getenv("OMP_MAX_ACTIVE_LEVELS") || std::getenv("OMP_THREAD_LIMIT");
+  return set;
 }
 }  // namespace
+
+namespace {
+// Guards alive in any thread (fits side by side each factorize) and the value before the
+// first of them: the first sets 0, the last one gone restores it.
+std::mutex serial_openmp_mutex;
+int serial_openmp_guards = 0;
+int serial_openmp_previous = 0;
+}  // namespace
+
+SerialOpenMpRegions::SerialOpenMpRegions() : previous_(-1) {
+  if (openmp_environment_set()) return;
+  const std::lock_guard<std::mutex> lock(serial_openmp_mutex);
+  if (serial_openmp_guards++ == 0) {
+    serial_openmp_previous = omp_get_max_active_levels();
+    omp_set_max_active_levels(0);
+  }
+  previous_ = serial_openmp_previous;
+}
+
+SerialOpenMpRegions::~SerialOpenMpRegions() {
+  if (previous_ < 0) return;
+  const std::lock_guard<std::mutex> lock(serial_openmp_mutex);
+  if (--serial_openmp_guards == 0) omp_set_max_active_levels(serial_openmp_previous);
+}
 
 const char* to_string(CholeskyOptions::Ordering ordering) {
   switch (ordering) {
@@ -52,7 +67,6 @@ struct SparseCholesky::Impl {
   CholeskyOptions options;
 
   explicit Impl(const CholeskyOptions& o) : options(o) {
-    keep_cholmod_loops_serial();
     cholmod_start(&common);
     choose_ordering(0);
   }
@@ -95,6 +109,7 @@ void SparseCholesky::analyze(const SymmetricPattern& p) {
   std::memcpy(m.A->i, p.row_idx.data(), nnz * sizeof(int));
   std::memset(m.A->x, 0, nnz * sizeof(double));
   m.choose_ordering(n);
+  const SerialOpenMpRegions serial;
   m.L = cholmod_analyze(m.A, &m.common);
   if (!m.L || m.common.status < CHOLMOD_OK) throw NumericalError("CHOLMOD symbolic analysis failed");
 }
@@ -107,6 +122,7 @@ bool SparseCholesky::factorize(const std::vector<double>& values, double shift) 
   if (values.size() != m.A->nzmax) throw std::invalid_argument("SparseCholesky::factorize: wrong number of values");
   std::memcpy(m.A->x, values.data(), values.size() * sizeof(double));
   double beta[2] = {shift, 0.0};
+  const SerialOpenMpRegions serial;
   const int ok = cholmod_factorize_p(m.A, beta, nullptr, 0, m.L, &m.common);
   m.factorized = ok && m.common.status == CHOLMOD_OK && m.L->minor == m.L->n;
   return m.factorized;
@@ -124,6 +140,7 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   B.z = nullptr;
   B.xtype = CHOLMOD_REAL;
   B.dtype = CHOLMOD_DOUBLE;
+  const SerialOpenMpRegions serial;
   cholmod_dense* X = cholmod_solve(CHOLMOD_A, m.L, &B, &m.common);
   if (!X) throw NumericalError("CHOLMOD solve failed");
   Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(X->x), b.size());

@@ -57,4 +57,22 @@ class SparseCholesky {
   std::unique_ptr<Impl> impl_;
 };
 
+/// While one lives, OpenMP parallel regions run on their calling thread (max-active-levels
+/// 0); the previous value comes back when the last one alive (in any thread) dies. SparseCholesky holds one during every
+/// CHOLMOD call: Debian's CHOLMOD runs some loops of its supernodal factorization under
+/// OpenMP with a team of 4 fixed at compile time, whose spinning took the cores from the
+/// BLAS's own threads (on 2 cores the default fit's factorizations took 0.47 s instead of
+/// 0.27 s). Does nothing when the user set OMP_MAX_ACTIVE_LEVELS or OMP_THREAD_LIMIT. The
+/// setting is one for the whole process.
+class SerialOpenMpRegions {
+ public:
+  SerialOpenMpRegions();
+  ~SerialOpenMpRegions();
+  SerialOpenMpRegions(const SerialOpenMpRegions&) = delete;
+  SerialOpenMpRegions& operator=(const SerialOpenMpRegions&) = delete;
+
+ private:
+  int previous_;  // the value before the first guard; -1: the user's OpenMP environment rules
+};
+
 }  // namespace torsomorph

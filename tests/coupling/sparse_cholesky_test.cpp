@@ -32,19 +32,38 @@ SymmetricPattern dense_pattern(int n, std::vector<double>& values, const Eigen::
   return p;
 }
 
-// CHOLMOD's own OpenMP loops are kept serial (their fixed team of 4 spun against OpenBLAS's
-// threads), unless the user chose otherwise through the OpenMP environment.
-TEST(SparseCholesky, KeepsCholmodsOpenMpLoopsSerial) {
-  const SparseCholesky c;
+// CHOLMOD's own OpenMP loops are kept serial while it works (their fixed team of 4 spun
+// against OpenBLAS's threads), and the caller's OpenMP setting comes back afterwards; unless
+// the user chose otherwise through the OpenMP environment.
+TEST(SparseCholesky, KeepsCholmodsOpenMpLoopsSerialWhileItWorksOnly) {
   if (std::getenv("OMP_MAX_ACTIVE_LEVELS") || std::getenv("OMP_THREAD_LIMIT")) GTEST_SKIP() << "the OpenMP environment is set";
-  EXPECT_EQ(omp_get_max_active_levels(), 0);
+  omp_set_max_active_levels(1);
+  const int n = 30;
+  Eigen::MatrixXd M = Eigen::MatrixXd::Random(n, n);
+  const Eigen::MatrixXd A = M * M.transpose() + n * Eigen::MatrixXd::Identity(n, n);
+  std::vector<double> values;
+  const SymmetricPattern p = dense_pattern(n, values, A);
+  {
+    const SerialOpenMpRegions serial;
+    EXPECT_EQ(omp_get_max_active_levels(), 0);
+    {
+      const SerialOpenMpRegions nested;
+      EXPECT_EQ(omp_get_max_active_levels(), 0);
+    }
+    EXPECT_EQ(omp_get_max_active_levels(), 0);
+  }
+  EXPECT_EQ(omp_get_max_active_levels(), 1);
+  SparseCholesky c;
+  c.analyze(p);
+  ASSERT_TRUE(c.factorize(values));
+  EXPECT_EQ(omp_get_max_active_levels(), 1) << "the caller's value after the factorization";
   int team = 0;
-#pragma omp parallel num_threads(4)
+#pragma omp parallel num_threads(2)
   {
 #pragma omp atomic
     ++team;
   }
-  EXPECT_EQ(team, 1);
+  EXPECT_EQ(team, omp_get_num_procs() >= 2 ? 2 : 1) << "OpenMP of the caller is left parallel";
 }
 
 // Fits side by side each factorize on one BLAS thread (several fits with a multi-threaded
