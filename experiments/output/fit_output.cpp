@@ -190,7 +190,9 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
   if (why == "converged") why.clear();
   else if (why.rfind("converged (", 0) == 0 && why.back() == ')') why = why.substr(11, why.size() - 12);
   md << (r.report.converged ? "Converged" : "**Did not converge**") << (why.empty() ? "" : " (" + why + ")") << " after " << r.report.iterations
-     << (r.relaxation ? " relaxation steps in " : " Newton iterations in ") << fixed(r.report.time_total, 2) << " s; "
+     << (r.relaxation ? " relaxation steps in "
+                      : " Newton iterations (" + std::to_string(r.report.factorizations) + " Hessian factorizations) in ")
+     << fixed(r.report.time_total, 2) << " s; "
      << (r.model->tissue() ? std::to_string(r.model->tissue()->elasticity().num_elements()) + " tetrahedra of soft tissue" : "no soft tissue")
      << ".\n\nScales: transversal " << fixed(r.scales.transversal, 3) << ", longitudinal and sagittal " << fixed(r.scales.longitudinal, 3) << ".\n\n";
   if (!comparison.empty()) {
