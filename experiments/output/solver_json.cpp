@@ -56,14 +56,20 @@ std::string convergence_svg(const NewtonReport& report, const std::string& title
       const double v = which == 0 ? it.energy : (which == 1 ? it.energy - final_energy : it.gradient_norm);
       if (!std::isfinite(v) || (which == 1 && !(v > 0.0))) continue;
       line.push_back(at(static_cast<double>(i), v));
-      svg.circle(line.back(), 0.8, colour);
+      // Open: an iterate reached by a chord step (the previous factor, no new Hessian).
+      const bool by_chord = i > 0 && report.history[i - 1].chord && report.history[i - 1].step > 0.0;
+      if (by_chord) svg.circle(line.back(), 0.8, "#ffffff", colour, 0.3);
+      else svg.circle(line.back(), 0.8, colour);
     }
     if (line.size() > 1) svg.polyline(line, colour, 0.5);
   }
   svg.legend({{"#d7191c", "energy E [J]", "line"},
               {"#fdae61", "E minus the final energy [J]", "line"},
               {"#2b83ba", "gradient norm (N, N m)", "line"},
-              {"", report.status + ", " + std::to_string(report.iterations) + " iterations", "none"}});
+              {"", "open points: reached by a chord step", "none"},
+              {"", report.status + ", " + std::to_string(report.iterations) + " iterations, " + std::to_string(report.factorizations) +
+                       " factorizations",
+               "none"}});
   return svg.str(20.0, 3.0);
 }
 
