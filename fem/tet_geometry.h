@@ -16,7 +16,8 @@ Eigen::Matrix3d tet_edge_matrix(const Matrix3x4d& X);
 double tet_signed_volume(const Matrix3x4d& X);
 
 /// dF/dx: the constant 9 x 12 matrix with vec(F) = B * vec(X) for F = D(X) Dm^{-1},
-/// vec column-major, X = [x0 x1 x2 x3].
+/// vec column-major, X = [x0 x1 x2 x3]. TetElasticity uses its structure block by block
+/// instead of the dense matrix (tested equal: TetElasticity.BlockwiseElementProductsEqualTheDenseMap).
 Matrix9x12d tet_deformation_gradient_map(const Eigen::Matrix3d& Dm_inverse);
 
 }  // namespace torsomorph

@@ -5,6 +5,8 @@
 #include <Eigen/LU>
 
 #include "core/psd.h"
+#include "fem/stable_neo_hookean.h"
+#include "fem/tet_geometry.h"
 #include "tests/test_util.h"
 
 namespace torsomorph {
@@ -66,6 +68,38 @@ TEST(TetElasticity, ElementDerivativesMatchFiniteDifferencesIncludingInvertedEle
     Matrix12d Hp;
     fem.derivatives(e, x, g, &Hp, PsdProjection::kClamp);
     EXPECT_GE(min_eigenvalue(Hp), -1e-9 * Hp.norm());
+  }
+}
+
+// The element forms B^T P and B^T dP/dF B block by block from the shape-function gradients;
+// the dense map B of tet_deformation_gradient_map gives the same, projected or not.
+TEST(TetElasticity, BlockwiseElementProductsEqualTheDenseMap) {
+  const TetElasticity fem = star();
+  const StableNeoHookean model(Material::soft_tissue());
+  test::Random rnd(82);
+  for (int k = 0; k < 8; ++k) {
+    const int e = k % 4;
+    const Matrix3x4d X = fem.gather(e, fem.mesh().nodes);
+    Eigen::Matrix3d Dm;
+    for (int c = 0; c < 3; ++c) Dm.col(c) = X.col(c + 1) - X.col(0);
+    const Matrix9x12d B = tet_deformation_gradient_map(Dm.inverse());
+    Matrix3x4d x = X;
+    for (int a = 0; a < 4; ++a) x.col(a) += rnd.vector(0.015);
+    const Eigen::Matrix3d F = fem.deformation_gradient(e, x);
+    const Eigen::Matrix<double, 12, 1> xv = Eigen::Map<const Eigen::Matrix<double, 12, 1>>(x.data());
+    const Eigen::Matrix<double, 9, 1> Fv = B * xv;
+    EXPECT_LT((Fv - Eigen::Map<const Eigen::Matrix<double, 9, 1>>(F.data())).norm(), 1e-12 * F.norm());
+    for (const PsdProjection p : {PsdProjection::kNone, PsdProjection::kClamp}) {
+      Vector12d g;
+      Matrix12d H;
+      fem.derivatives(e, x, g, &H, p);
+      const double V = fem.rest_volume(e);
+      const Eigen::Matrix3d P = model.stress(F);
+      const Vector12d g_dense = V * B.transpose() * Eigen::Map<const Eigen::Matrix<double, 9, 1>>(P.data());
+      const Matrix12d H_dense = V * B.transpose() * model.stress_derivative(F, p) * B;
+      EXPECT_LT((g - g_dense).norm(), 1e-12 * g_dense.norm()) << to_string(p);
+      EXPECT_LT((H - H_dense).norm(), 1e-12 * H_dense.norm()) << to_string(p);
+    }
   }
 }
 
