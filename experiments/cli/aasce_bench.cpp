@@ -69,7 +69,7 @@ int run_aasce_bench(const AasceBenchOptions& o, std::ostream& out) {
     f.radiograph = usable[static_cast<size_t>(i)];
     try {
       const CaseFile c = parse_case(aasce_case(*f.radiograph).dump(), f.radiograph->image + ".json");
-      const FitResult r = fit(c, tpl, FitParams{}, settings);
+      const FitResult r = fit(c, tpl, o.params, settings);
       f.converged = r.converged();
       f.status = r.report.status;
       f.iterations = r.report.iterations;

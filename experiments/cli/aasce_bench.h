@@ -8,6 +8,8 @@
 #include <ostream>
 #include <string>
 
+#include "experiments/fit/fit_params.h"
+
 namespace torsomorph {
 
 struct AasceBenchOptions {
@@ -18,6 +20,7 @@ struct AasceBenchOptions {
   bool warm_start = true;              ///< FitSettings::warm_start
   int jobs = 0;                        ///< fits at a time (0: the machine's cores)
   std::filesystem::path results;       ///< optional: one CSV row per fit written here
+  FitParams params;                    ///< weights, stiffness, materials and solver options of every fit
 };
 
 /// Prints the summary to `out`; returns 0 when every fit converged, 3 otherwise.

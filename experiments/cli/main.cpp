@@ -261,6 +261,8 @@ int main(int argc, char** argv) {
       ->check(whole_range(0, 100000));
   bench_cmd->add_option("--jobs", aasce_bench.jobs, "--aasce: fits at a time (default: the machine's cores)")->check(whole_range(1, 256));
   bench_cmd->add_option("--results", aasce_results, "--aasce: also write one CSV row per fit to this file");
+  std::string aasce_params;
+  bench_cmd->add_option("--params", aasce_params, "--aasce: JSON of weights, stiffness, materials and solver options for every fit (see 'torsomorph params')");
   torsomorph::PeerBlockOptions peer;
   std::string peer_out;
   bench_cmd->add_option("--peer-block", peer.tetrahedra,
@@ -329,6 +331,7 @@ int main(int argc, char** argv) {
       aasce_bench.resolution = solver_bench.resolution;
       aasce_bench.soft_tissue = !solvers_no_tissue;
       aasce_bench.warm_start = !aasce_cold;
+      if (!aasce_params.empty()) aasce_bench.params = torsomorph::read_fit_params(aasce_params);
       return torsomorph::run_aasce_bench(aasce_bench, std::cout);
     }
     if (*bench_cmd && !solvers_case.empty()) {

@@ -305,7 +305,7 @@ TEST_F(InputErrors, ExampleCaseRefusesFoldersAndExistingFilesAndCreatesMissingFo
 }
 
 // One radiograph of an AASCE landmark CSV as a case, to look at a bench outlier by itself.
-TEST_F(InputErrors, ExampleCaseWritesOneAasceRadiographAndRefusesAMissingLine) {
+TEST_F(InputErrors, ExampleCaseWritesOneAasceRadiographAndBenchAasceFitsItWithAParamsFile) {
   const fs::path dir = *root_ / "example_aasce";
   fs::create_directories(dir);
   std::string csv = "image,width_px,height_px,cobb1_deg,cobb2_deg,cobb3_deg";
@@ -339,6 +339,18 @@ TEST_F(InputErrors, ExampleCaseWritesOneAasceRadiographAndRefusesAMissingLine) {
   EXPECT_EQ(wrong_kind.code, 2);
   EXPECT_NE(wrong_kind.output.find("aasce only"), std::string::npos) << wrong_kind.output;
   EXPECT_FALSE(fs::exists(dir / "other.json"));
+  // The same CSV through bench --aasce, with a params file for every fit, and a bad one.
+  write_text(dir / "params.json", R"({"format": "torsomorph-params/1", "solver": {"max_iterations": 50}})");
+  const CommandResult bench = run("bench --aasce " + shell_arg(dir / "landmarks.csv") + " --resolution coarse --no-soft-tissue --params " +
+                                  shell_arg(dir / "params.json") + " --results " + shell_arg(dir / "fits.csv"));
+  EXPECT_EQ(bench.code, 0) << bench.output;
+  EXPECT_NE(bench.output.find("converged 1, not converged 0"), std::string::npos) << bench.output;
+  EXPECT_NE(read_text(dir / "fits.csv").find("spine.jpg,2,"), std::string::npos);
+  write_text(dir / "bad.json", R"({"format": "torsomorph-params/1", "solver": {"projection": "flip"}})");
+  const CommandResult bad = run("bench --aasce " + shell_arg(dir / "landmarks.csv") + " --params " + shell_arg(dir / "bad.json"));
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("bad.json"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("solver.projection"), std::string::npos) << bad.output;
 }
 
 }  // namespace
