@@ -21,9 +21,7 @@ bool openmp_environment_set() {
   static const bool set = std::getenv("OMP_MAX_ACTIVE_LEVELS") || std::getenv("OMP_THREAD_LIMIT");
   return set;
 }
-}  // namespace
 
-namespace {
 // Guards alive in any thread (fits side by side each factorize) and the value before the
 // first of them: the first sets 0, the last one gone restores it.
 std::mutex serial_openmp_mutex;

@@ -81,6 +81,7 @@ int run_peer_block(const PeerBlockOptions& o, std::ostream& out) {
                       {"converged", best.converged},
                       {"status", best.status},
                       {"iterations", best.iterations},
+                      {"factorizations", best.factorizations},
                       {"time_s", best.time_total},
                       {"analysis_s", best.time_analysis},
                       {"assembly_s", best.time_assembly},
@@ -92,7 +93,7 @@ int run_peer_block(const PeerBlockOptions& o, std::ostream& out) {
   // The Hessian each factorizing iterate went on with (a failed exact attempt is not listed).
   nlohmann::json hessians = nlohmann::json::array(), factorizations = nlohmann::json::array(), assemblies = nlohmann::json::array();
   for (const NewtonIteration& it : best.history) {
-    if (it.time_factorization > 0.0) hessians.push_back(it.exact_hessian ? "exact" : "projected");
+    if (it.factorizations > 0) hessians.push_back(it.exact_hessian ? "exact" : "projected");
     factorizations.push_back(it.time_factorization);
     assemblies.push_back(it.time_assembly);
   }

@@ -63,13 +63,16 @@ std::string convergence_svg(const NewtonReport& report, const std::string& title
     }
     if (line.size() > 1) svg.polyline(line, colour, 0.5);
   }
-  svg.legend({{"#d7191c", "energy E [J]", "line"},
-              {"#fdae61", "E minus the final energy [J]", "line"},
-              {"#2b83ba", "gradient norm (N, N m)", "line"},
-              {"", "open points: reached by a chord step", "none"},
-              {"", report.status + ", " + std::to_string(report.iterations) + " iterations, " + std::to_string(report.factorizations) +
-                       " factorizations",
-               "none"}});
+  std::vector<SvgLegendEntry> legend = {{"#d7191c", "energy E [J]", "line"},
+                                                 {"#fdae61", "E minus the final energy [J]", "line"},
+                                                 {"#2b83ba", "gradient norm (N, N m)", "line"}};
+  if (std::any_of(report.history.begin(), report.history.end(), [](const NewtonIteration& it) { return it.chord && it.step > 0.0; })) {
+    legend.push_back({"", "open points: reached by a chord step", "none"});
+  }
+  legend.push_back({"", report.status + ", " + std::to_string(report.iterations) + " iterations, " + std::to_string(report.factorizations) +
+                            " factorizations",
+                    "none"});
+  svg.legend(legend);
   return svg.str(20.0, 3.0);
 }
 

@@ -224,10 +224,10 @@ TEST(NewtonSolver, ConvergenceIsConfirmedWithoutAFactorization) {
   ASSERT_TRUE(r.converged) << r.status;
   ASSERT_GE(r.history.size(), 2u);
   for (size_t k = 0; k + 1 < r.history.size(); ++k) {
-    EXPECT_TRUE(r.history[k].chord || r.history[k].time_factorization > 0.0) << k;
+    EXPECT_TRUE(r.history[k].chord || r.history[k].factorizations > 0) << k;
   }
   EXPECT_TRUE(r.history.back().chord);
-  EXPECT_EQ(r.history.back().time_factorization, 0.0) << "the confirming iterate factorized\n" << convergence_csv(r);
+  EXPECT_EQ(r.history.back().factorizations, 0) << "the confirming iterate factorized\n" << convergence_csv(r);
   EXPECT_LT(r.history.back().decrement, 1e-14 * r.final_energy);
   // The same equilibrium as a solve with tolerances a thousand times tighter.
   Configuration tight = chain.rest;
@@ -283,7 +283,8 @@ TEST(NewtonSolver, FullStepsAreExtendedWhereTheEnergyIsFlatterThanItsHessian) {
 TEST(NewtonSolver, ChordStepsSaveFactorizationsAndReachTheSameEquilibrium) {
   auto factorizations = [](const NewtonReport& r) {
     int n = 0;
-    for (const NewtonIteration& it : r.history) n += it.time_factorization > 0.0;
+    for (const NewtonIteration& it : r.history) n += it.factorizations;
+    EXPECT_EQ(n, r.factorizations) << "the report sums its iterations' factorizations";
     return n;
   };
   auto chords = [](const NewtonReport& r) {
@@ -309,6 +310,7 @@ TEST(NewtonSolver, ChordStepsSaveFactorizationsAndReachTheSameEquilibrium) {
     saved += factorizations(b) - factorizations(a);
     for (const NewtonIteration& it : a.history) {
       if (it.chord) {
+        EXPECT_EQ(it.factorizations, 0);
         EXPECT_EQ(it.time_factorization, 0.0);
       }
     }
