@@ -3,13 +3,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
-#include <set>
-#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
-#include "anatomy/template_io.h"
+#include "anatomy/template_binary.h"
 #include "anatomy/template_source_hash.h"
 #include "core/errors.h"
 #include "core/output_dir.h"
@@ -22,6 +21,8 @@ namespace {
 
 constexpr const char* kKeyFile = "cache-key.txt";
 
+constexpr const char* kRecordFile = "template.bin";
+
 std::uint64_t fnv1a(std::uint64_t h, const std::string& bytes) {
   for (const unsigned char c : bytes) {
     h ^= c;
@@ -31,6 +32,26 @@ std::uint64_t fnv1a(std::uint64_t h, const std::string& bytes) {
 }
 constexpr std::uint64_t kFnvBasis = 1469598103934665603ull;
 
+// The record's digest: FNV-1a's step over 8-byte words, each followed by a shift to fold
+// the high bits down (then the last bytes one by one); a few milliseconds for megabytes,
+// several times faster than the byte-wise hash.
+std::uint64_t word_digest(const std::string& bytes) {
+  std::uint64_t h = kFnvBasis;
+  size_t i = 0;
+  for (; i + 8 <= bytes.size(); i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, bytes.data() + i, 8);
+    h ^= w;
+    h *= 1099511628211ull;
+    h ^= h >> 29;
+  }
+  for (; i < bytes.size(); ++i) {
+    h ^= static_cast<unsigned char>(bytes[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
 std::string hex(std::uint64_t v) {
   char b[17];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
@@ -38,24 +59,19 @@ std::string hex(std::uint64_t v) {
 }
 
 std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
+  std::ifstream in(p, std::ios::binary | std::ios::ate);
   if (!in) throw std::runtime_error("cannot read " + p.string());
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw std::runtime_error("cannot read " + p.string());
+  std::string bytes(static_cast<size_t>(size), '\0');
+  in.seekg(0);
+  if (!in.read(bytes.data(), size)) throw std::runtime_error("cannot read " + p.string());
+  return bytes;
 }
 
-// A digest of every file of an entry but the key file and the result marker, in name order.
-std::string content_digest(const fs::path& dir) {
-  std::set<std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (!e.is_regular_file()) continue;
-    const std::string rel = fs::relative(e.path(), dir).string();
-    if (rel != kKeyFile && rel != kResultMarker) files.insert(rel);
-  }
-  std::uint64_t h = kFnvBasis;
-  for (const std::string& rel : files) h = fnv1a(fnv1a(h, rel), read_all(dir / rel));
-  return hex(h) + " " + std::to_string(files.size());
+// The key file's content for a record.
+std::string key_file(const std::string& key, const std::string& record) {
+  return key + "content " + hex(word_digest(record)) + " " + std::to_string(record.size()) + "\n";
 }
 
 std::string number(double v) {
@@ -98,8 +114,9 @@ TorsoTemplate cached_template(const TemplateParameters& parameters, bool with_ti
   if (fs::is_directory(entry, ec)) {
     try {
       const std::string stored = read_all(entry / kKeyFile);
-      if (stored == key + "content " + content_digest(entry) + "\n") {
-        TorsoTemplate t = read_template(entry);
+      const std::string record = read_all(entry / kRecordFile);
+      if (stored == key_file(key, record)) {
+        TorsoTemplate t = template_from_bytes(record);
         if (progress) progress("template from the cache");
         report(CacheOutcome::kHit);
         return t;
@@ -116,8 +133,9 @@ TorsoTemplate cached_template(const TemplateParameters& parameters, bool with_ti
     o.option = "template cache";
     // An entry that is not ours (no marker) is left alone and the template not cached.
     OutputDir out(entry, o);
-    write_template(t, out);
-    out.write(kKeyFile, key + "content " + content_digest(out.file("")) + "\n");
+    const std::string record = template_to_bytes(t);
+    out.write(kRecordFile, record);
+    out.write(kKeyFile, key_file(key, record));
     out.commit();
     report(stale ? CacheOutcome::kRebuilt : CacheOutcome::kBuilt);
   } catch (const std::exception&) {

@@ -4,10 +4,12 @@
 /// wrapping of the bones and TetGen), reading it back a fraction of that. One entry per
 /// parameter set, resolution and tissue switch, keyed also by the program version and a
 /// digest of the template's sources, under `$XDG_CACHE_HOME/torsomorph/templates/` (or
-/// `~/.cache/...`). An entry is a template folder with a key file holding the key and a
-/// digest of every file's bytes; an entry whose key or digest does not match, or that
-/// cannot be read (corrupt, half-replaced by a concurrent writer), is rebuilt, never
-/// trusted. Entries are written atomically (OutputDir).
+/// `~/.cache/...`). An entry is a folder with the template as one binary record
+/// (template_binary.h: exact, and read in milliseconds where the template folder's dozens of
+/// VTK files take tens) and a key file holding the key and a digest and the size of the
+/// record; an entry whose key or digest does not match, or that cannot be read (corrupt,
+/// half-replaced by a concurrent writer), is rebuilt, never trusted. Entries are written
+/// atomically (OutputDir).
 
 #include <filesystem>
 #include <optional>

@@ -89,6 +89,8 @@ struct TemplateParameters {
   double max_tet_volume_mm3 = 0.0;   ///< overrides the resolution's volume bound when > 0
 };
 
+/// Every field of these structures is also in the cache's binary record
+/// (anatomy/template_binary.cpp): a new field goes there too.
 struct TorsoTemplate {
   std::vector<TemplateBone> bones;
   std::vector<TemplateJoint> joints;

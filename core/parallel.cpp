@@ -7,6 +7,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
@@ -83,6 +84,14 @@ void parallel_ranges(int n, int grain, int threads, const std::function<void(int
   }
   tbb::parallel_for(tbb::blocked_range<int>(0, n, grain), [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); },
                     tbb::simple_partitioner());
+}
+
+void side_by_side(const std::function<void()>& a, const std::function<void()>& b) {
+  // The BLAS on one thread meanwhile: a factorization on both cores while the other task
+  // holds one waits for its descheduled half (the default fit's warm start beside the
+  // solver's analysis: 65-160 ms on 2 BLAS threads).
+  const SingleThreadedBlas blas;
+  tbb::parallel_invoke(a, b);
 }
 
 void ordered_chunks(int chunks, int buffers, int threads, const std::function<void(int, int)>& compute,

@@ -28,6 +28,13 @@ void parallel_for_each(int n, int jobs, const std::function<void(int)>& task);
 /// does not depend on the number of threads.
 void parallel_ranges(int n, int grain, int threads, const std::function<void(int, int)>& body);
 
+/// Calls `a()` and `b()`, side by side when the calling thread's task arena has a thread to
+/// spare (else one after the other on this thread), and returns when both have returned.
+/// The first exception either throws is rethrown here, after the one that runs has returned
+/// (the other may then not run). OpenBLAS runs on one thread meanwhile, as in
+/// parallel_for_each.
+void side_by_side(const std::function<void()>& a, const std::function<void()>& b);
+
 /// For chunk = 0 .. chunks-1: compute(chunk, buffer), then emit(chunk, buffer), with the
 /// emits one at a time in chunk order and computes of later chunks running meanwhile (up to
 /// `buffers` chunks in flight; `buffer` = chunk % buffers names the caller's storage for that

@@ -133,7 +133,12 @@ void SparseAssembler::analyze(const EnergyList& energies, const Configuration& q
   std::copy(start.begin(), start.end() - 1, fill.begin());
   for (int i = 0; i < n; ++i) ++fill[static_cast<size_t>(i)];  // past the diagonal entry placed first
   slots_.clear();
-  slots_.reserve(block_dofs_.size() * 8);
+  std::int64_t entries = 0;
+  for (size_t b = 0; b + 1 < block_offsets_.size(); ++b) {
+    const std::int64_t s = block_offsets_[b + 1] - block_offsets_[b];
+    entries += s * s;
+  }
+  slots_.reserve(static_cast<size_t>(entries));
   slot_offsets_.assign(1, 0);
   for (size_t b = 0; b + 1 < block_offsets_.size(); ++b) {
     const int* d = block_dofs_.data() + block_offsets_[b];

@@ -59,6 +59,19 @@ StepSize step_size(const DofLayout& layout, const Eigen::VectorXd& dx) {
 
 }  // namespace
 
+double NewtonWorkspace::analyze(const EnergyList& energies, const Configuration& q) {
+  const auto t0 = Clock::now();
+  assembler.analyze(energies, q);
+  cholesky.analyze(assembler.pattern());
+  ++analyses;
+  analyzed_ahead_seconds = seconds_since(t0);
+  return analyzed_ahead_seconds;
+}
+
+bool NewtonWorkspace::analyzed_for(const Configuration& q) const {
+  return assembler.analyzed() && cholesky.analyzed() && assembler.pattern().n == q.layout().size();
+}
+
 NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const NewtonOptions& opt) {
   const auto t_start = Clock::now();
   NewtonReport report;
@@ -70,12 +83,12 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
   NewtonWorkspace& ws = opt.workspace ? *opt.workspace : local;
   SparseAssembler& assembler = ws.assembler;
   SparseCholesky& cholesky = ws.cholesky;
-  if (!assembler.analyzed() || !cholesky.analyzed() || assembler.pattern().n != q.layout().size()) {
-    const auto t0 = Clock::now();
-    assembler.analyze(energies, q);
-    cholesky.analyze(assembler.pattern());
-    ++ws.analyses;
-    report.time_analysis = seconds_since(t0);
+  if (!ws.analyzed_for(q)) {
+    report.time_analysis = ws.analyze(energies, q);
+    ws.analyzed_ahead_seconds = -1.0;
+  } else if (ws.analyzed_ahead_seconds >= 0.0) {
+    report.time_analysis = ws.analyzed_ahead_seconds;
+    ws.analyzed_ahead_seconds = -1.0;
   } else {
     report.reused_analysis = true;
   }

@@ -30,6 +30,15 @@ struct NewtonWorkspace {
   SparseAssembler assembler;
   SparseCholesky cholesky;
   int analyses = 0;  ///< symbolic analyses done in this workspace
+  /// Pattern and symbolic factorization for a solve of `energies` on q's layout, ahead of
+  /// that solve (for instance on another thread while the start is being computed: only the
+  /// layout of q is read, and the energies only through their const interface). The next
+  /// newton_solve reports the time this took as its analysis. Returns that time [s].
+  double analyze(const EnergyList& energies, const Configuration& q);
+  /// Whether a solve on q's layout would use the pattern held (else it analyzes anew).
+  bool analyzed_for(const Configuration& q) const;
+  /// Time of an analysis made ahead by analyze() that no solve has reported yet; < 0: none.
+  double analyzed_ahead_seconds = -1.0;
 };
 
 struct NewtonOptions {

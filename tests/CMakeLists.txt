@@ -19,7 +19,7 @@ torsomorph_test(meshing_tests
   SOURCES meshing/surface_checks_test.cpp meshing/tetrahedralize_test.cpp meshing/triangle_mesh_test.cpp meshing/vtk_io_test.cpp
   DEPS torsomorph::meshing)
 torsomorph_test(anatomy_tests
-  SOURCES anatomy/literature_test.cpp anatomy/template_cache_test.cpp anatomy/template_generator_test.cpp anatomy/template_io_test.cpp
+  SOURCES anatomy/literature_test.cpp anatomy/template_binary_test.cpp anatomy/template_cache_test.cpp anatomy/template_generator_test.cpp anatomy/template_io_test.cpp
           anatomy/template_measures_test.cpp anatomy/template_vtk_test.cpp
   DEPS torsomorph::anatomy)
 torsomorph_test(fixtures_tests

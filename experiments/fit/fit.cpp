@@ -7,6 +7,7 @@
 
 #include "anatomy/template_generator.h"
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "core/so3.h"
 #include "coupling/newton_solver.h"
 #include "coupling/tissue_interpolation.h"
@@ -218,8 +219,8 @@ FitResult fit(const CaseFile& c, const TorsoTemplate& tpl, const FitParams& para
   NewtonOptions solver = params.solver;
   solver.on_iteration = settings.on_iteration;
   r.solution = model.rest();
-  if (settings.warm_start && model.tissue()) {
-    // ---- Warm start (FitResult::warm_start) ----------------------------------------------
+  // ---- Warm start (FitResult::warm_start) ------------------------------------------------
+  auto warm_start = [&] {
     const auto tw = Clock::now();
     WarmStart& w = r.warm_start;
     w.tried = true;
@@ -262,6 +263,19 @@ FitResult fit(const CaseFile& c, const TorsoTemplate& tpl, const FitParams& para
       solver.exact_first = false;
     }
     w.seconds = since(tw);
+  };
+  // The Hessian's pattern and its symbolic factorization depend on the model alone: they
+  // are made while the warm start runs, on a thread of this fit's task arena when one is
+  // free (a study running fits side by side has none: then one after the other).
+  NewtonWorkspace own_workspace;
+  NewtonWorkspace& workspace = settings.workspace ? *settings.workspace : own_workspace;
+  const bool warm = settings.warm_start && model.tissue();
+  if (warm && settings.solver == FitSolver::kNewton && !workspace.analyzed_for(model.rest())) {
+    const auto tw = Clock::now();
+    side_by_side([&] { workspace.analyze(model.energies(), model.rest()); }, warm_start);
+    r.analysis_wait_s = std::max(0.0, since(tw) - r.warm_start.seconds);
+  } else if (warm) {
+    warm_start();
   }
   if (settings.on_phase) {
     settings.on_phase("solving " + std::to_string(r.solution.layout().size()) + " unknowns" +
@@ -286,7 +300,7 @@ FitResult fit(const CaseFile& c, const TorsoTemplate& tpl, const FitParams& para
     r.report.time_solve = rr.time_cg;
   } else {
     if (settings.newton_scaled_residual > 0.0) solver.scaled_residual_tolerance = settings.newton_scaled_residual;
-    solver.workspace = settings.workspace;
+    solver.workspace = &workspace;
     r.report = newton_solve(model.energies(), r.solution, solver);
   }
 

@@ -114,6 +114,9 @@ struct FitResult {
   std::vector<RibFollow> rib_follow;
   std::vector<std::string> assumptions, warnings;
   double model_s = 0.0, metrics_s = 0.0;  ///< time to build the model and to measure [s]
+  /// Time the solve waited, after the warm start, for the Hessian's pattern and symbolic
+  /// factorization made on a second thread meanwhile (report.time_analysis is their own time) [s].
+  double analysis_wait_s = 0.0;
 
   bool converged() const { return report.converged; }
   /// Pose of a bone at the solution, translation in mm; throws for an unknown bone.

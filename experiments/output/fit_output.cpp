@@ -8,6 +8,7 @@
 
 #include "anatomy/template_svg.h"
 #include "core/input_file.h"
+#include "core/parallel.h"
 #include "core/svg.h"
 #include "coupling/newton_solver.h"
 #include "experiments/output/model_output.h"
@@ -67,58 +68,64 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
     const std::string name = bone ? bone->name + (bone->kind == "vertebra" ? ".center" : ".frame") : e.name;
     points.push_back({name, "target", bone ? bone->name : "", e.b.X_BF.t / kM});
   }
-  const ModelFiles files = write_model_files(model, r.solution, points, kCaseFrame, [&](const std::string& f) { return out.file(f); });
-  write_pvd(out.file("model.pvd"), files.pvd);
-  out.write("convergence.csv", convergence_csv(r.report));
+  // The model's files and the pictures side by side (each takes tens of milliseconds).
+  side_by_side(
+      [&] {
+        const ModelFiles files = write_model_files(model, r.solution, points, kCaseFrame, [&](const std::string& f) { return out.file(f); });
+        write_pvd(out.file("model.pvd"), files.pvd);
+        out.write("convergence.csv", convergence_csv(r.report));
 
-  out.write("view.py", view_script());
-  out.write("convergence.svg", convergence_svg(r.report, "Newton convergence of the fit" + (r.input.id.empty() ? "" : " of " + r.input.id) +
-                                                              (r.relaxation ? " (dynamic relaxation: no Newton iterations)" : "")));
-
-  // Pictures: the fitted bones, the deformed skin and cartilage, the annotated centres and
-  // the target frames' superior axes.
-  TorsoTemplate drawn = r.moved;
-  drawn.tissue.skin = files.skin;
-  if (files.cartilage.num_triangles() > 0) drawn.tissue.regions.push_back({"costal_cartilage", 1, "", "", files.cartilage});
-  for (bool frontal : {true, false}) {
-    SvgCanvas svg;
-    svg.title(std::string(frontal ? "frontal" : "sagittal") + " view of the fit" + (r.input.id.empty() ? "" : " of " + r.input.id) +
-              (model.tissue() ? "" : " (no soft tissue)") + (r.report.converged ? "" : " - NOT CONVERGED"));
-    // The radiograph behind, when the case names one: pixel (u, v) lands on the model
-    // point the targets were built with.
-    const RadiographCalibration* cal = frontal ? &r.input.frontal : (r.input.sagittal ? &*r.input.sagittal : nullptr);
-    bool radiograph = false;
-    if (cal && !cal->image.empty()) {
-      const fs::path img = fs::absolute(r.input.path).parent_path() / cal->image;
-      int w = 0, h = 0;
-      if (image_size(img.string(), w, h)) {
-        const double s = cal->mm_per_px;
-        // Drawn x is +x (frontal) or -z (sagittal); the image's u axis maps to direction * x or * z.
-        const bool mirror = frontal ? cal->direction < 0 : cal->direction > 0;
-        const double top = frontal ? 0.0 : r.targets.sagittal_offset_mm;
-        svg.image(data_uri(img.string()), Eigen::Vector2d(mirror ? -w * s : 0.0, top), Eigen::Vector2d(w * s, h * s), mirror);
-        radiograph = true;
-      } else {
-        assumptions.push_back(std::string(frontal ? "frontal" : "sagittal") + " image " + display_path(img) +
-                              " is missing or not a PNG/JPEG: drawn without it");
-      }
-    }
-    draw_template(svg, drawn, frontal);
-    for (const auto& [level, v] : r.targets.vertebrae) {
-      if (frontal ? !v.frontal : !v.sagittal) continue;
-      const Eigen::Vector2d c = svg_projection(v.position, frontal);
-      svg.circle(c, 2.0, kAnnotatedColour);
-      const Eigen::Vector3d axis = v.R.col(frontal ? 0 : 2);
-      svg.polyline({svg_projection(v.position - 20.0 * axis, frontal), svg_projection(v.position + 20.0 * axis, frontal)}, kTargetColour, 1.0);
-    }
-    std::vector<SvgLegendEntry> legend = template_legend(drawn);
-    legend.push_back({kAnnotatedColour, "annotated vertebral body centres", "dot"});
-    legend.push_back({kTargetColour, std::string("target orientation: the vertebra's ") + (frontal ? "left-right" : "anterior-posterior") + " axis", "line"});
-    if (radiograph) legend.push_back({"#888888", "the case's radiograph", "area"});
-    svg.legend(legend);
-    orient(svg, frontal);
-    out.write(frontal ? "frontal.svg" : "sagittal.svg", svg.str(20.0, 2.0));
-  }
+        out.write("view.py", view_script());
+        out.write("convergence.svg", convergence_svg(r.report, "Newton convergence of the fit" + (r.input.id.empty() ? "" : " of " + r.input.id) +
+                                                                    (r.relaxation ? " (dynamic relaxation: no Newton iterations)" : "")));
+      },
+      [&] {
+        // Pictures: the fitted bones, the deformed skin and cartilage, the annotated centres and
+        // the target frames' superior axes.
+        TorsoTemplate drawn = r.moved;
+        const TissueSurfaces surfaces = deformed_tissue_surfaces(model, r.solution);
+        drawn.tissue.skin = surfaces.skin;
+        if (surfaces.cartilage.num_triangles() > 0) drawn.tissue.regions.push_back({"costal_cartilage", 1, "", "", surfaces.cartilage});
+        for (bool frontal : {true, false}) {
+          SvgCanvas svg;
+          svg.title(std::string(frontal ? "frontal" : "sagittal") + " view of the fit" + (r.input.id.empty() ? "" : " of " + r.input.id) +
+                    (model.tissue() ? "" : " (no soft tissue)") + (r.report.converged ? "" : " - NOT CONVERGED"));
+          // The radiograph behind, when the case names one: pixel (u, v) lands on the model
+          // point the targets were built with.
+          const RadiographCalibration* cal = frontal ? &r.input.frontal : (r.input.sagittal ? &*r.input.sagittal : nullptr);
+          bool radiograph = false;
+          if (cal && !cal->image.empty()) {
+            const fs::path img = fs::absolute(r.input.path).parent_path() / cal->image;
+            int w = 0, h = 0;
+            if (image_size(img.string(), w, h)) {
+              const double s = cal->mm_per_px;
+              // Drawn x is +x (frontal) or -z (sagittal); the image's u axis maps to direction * x or * z.
+              const bool mirror = frontal ? cal->direction < 0 : cal->direction > 0;
+              const double top = frontal ? 0.0 : r.targets.sagittal_offset_mm;
+              svg.image(data_uri(img.string()), Eigen::Vector2d(mirror ? -w * s : 0.0, top), Eigen::Vector2d(w * s, h * s), mirror);
+              radiograph = true;
+            } else {
+              assumptions.push_back(std::string(frontal ? "frontal" : "sagittal") + " image " + display_path(img) +
+                                    " is missing or not a PNG/JPEG: drawn without it");
+            }
+          }
+          draw_template(svg, drawn, frontal);
+          for (const auto& [level, v] : r.targets.vertebrae) {
+            if (frontal ? !v.frontal : !v.sagittal) continue;
+            const Eigen::Vector2d c = svg_projection(v.position, frontal);
+            svg.circle(c, 2.0, kAnnotatedColour);
+            const Eigen::Vector3d axis = v.R.col(frontal ? 0 : 2);
+            svg.polyline({svg_projection(v.position - 20.0 * axis, frontal), svg_projection(v.position + 20.0 * axis, frontal)}, kTargetColour, 1.0);
+          }
+          std::vector<SvgLegendEntry> legend = template_legend(drawn);
+          legend.push_back({kAnnotatedColour, "annotated vertebral body centres", "dot"});
+          legend.push_back({kTargetColour, std::string("target orientation: the vertebra's ") + (frontal ? "left-right" : "anterior-posterior") + " axis", "line"});
+          if (radiograph) legend.push_back({"#888888", "the case's radiograph", "area"});
+          svg.legend(legend);
+          orient(svg, frontal);
+          out.write(frontal ? "frontal.svg" : "sagittal.svg", svg.str(20.0, 2.0));
+        }
+      });
 
   json targets_json = json::array();
   for (const TargetResidual& t : r.residuals) {
@@ -175,9 +182,10 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
   }
   const double output_s = since(t0);
   // total: every phase of the fit (case reading and checks take milliseconds).
+  // The solver's analysis overlaps the warm start: only the wait for its end counts here.
   out_json["timing"] = {{"template_s", sources.template_s}, {"model_s", r.model_s}, {"warm_start_s", r.warm_start.seconds},
-                        {"solve_s", r.report.time_total}, {"metrics_and_output_s", r.metrics_s + output_s},
-                        {"total_s", sources.template_s + r.model_s + r.warm_start.seconds + r.report.time_total + r.metrics_s + output_s}};
+                        {"analysis_wait_s", r.analysis_wait_s}, {"solve_s", r.report.time_total}, {"metrics_and_output_s", r.metrics_s + output_s},
+                        {"total_s", sources.template_s + r.model_s + r.warm_start.seconds + r.analysis_wait_s + r.report.time_total + r.metrics_s + output_s}};
   out_json["assumptions"] = assumptions;
   out_json["rib_follow"] = rib_follow_json(r.rib_follow);
   out.write("metrics.json", out_json.dump(2, ' ', false, json::error_handler_t::replace) + "\n");

@@ -176,6 +176,16 @@ PolyData joints_polydata(const TorsoModel& model, const Configuration& q, const 
   return d;
 }
 
+TissueSurfaces deformed_tissue_surfaces(const TorsoModel& model, const Configuration& q) {
+  TissueSurfaces s;
+  if (const EmbeddedTissue* tissue = model.tissue()) {
+    const auto [skin, cartilage] = tissue_surfaces(model.template_data(), kMillimetresPerMetre * tissue->node_positions(q), kCaseFrame);
+    s.skin = TriangleMesh{skin.points, skin.triangles};
+    s.cartilage = TriangleMesh{cartilage.points, cartilage.triangles};
+  }
+  return s;
+}
+
 ModelFiles write_model_files(const TorsoModel& model, const Configuration& q, const std::vector<NamedPoint>& extra_landmarks,
                                         const std::string& frame, const std::function<std::filesystem::path(const std::string&)>& file) {
   const TorsoTemplate& rest = model.template_data();
@@ -199,8 +209,6 @@ ModelFiles write_model_files(const TorsoModel& model, const Configuration& q, co
       write_vtp(file("cartilage.vtp"), cartilage);
       add("cartilage.vtp", "cartilage");
     }
-    written.skin = TriangleMesh{skin.points, skin.triangles};
-    written.cartilage = TriangleMesh{cartilage.points, cartilage.triangles};
   }
   if (model.targets().size() > 0) {  // a phantom's truth has none
     write_vtp(file("targets.vtp"), targets_polydata(model, q, frame));

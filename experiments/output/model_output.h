@@ -52,8 +52,14 @@ PolyData joints_polydata(const TorsoModel& model, const Configuration& q, const 
 /// `file` maps a file name to where it is written.
 struct ModelFiles {
   std::vector<PvdEntry> pvd;      ///< the entries of model.pvd
-  TriangleMesh skin, cartilage;   ///< the deformed surfaces written (empty without tissue) [mm]
 };
+/// The skin and the costal cartilage's surface where configuration q moves the tissue, as
+/// skin.vtp and cartilage.vtp draw them (empty without tissue) [mm].
+struct TissueSurfaces {
+  TriangleMesh skin, cartilage;
+};
+TissueSurfaces deformed_tissue_surfaces(const TorsoModel& model, const Configuration& q);
+
 ModelFiles write_model_files(const TorsoModel& model, const Configuration& q, const std::vector<NamedPoint>& extra_landmarks,
                                         const std::string& frame, const std::function<std::filesystem::path(const std::string&)>& file);
 

@@ -1,5 +1,7 @@
 #include "anatomy/template_cache.h"
 
+#include "anatomy/template_binary.h"
+
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -32,6 +34,7 @@ void expect_same(const TorsoTemplate& a, const TorsoTemplate& b) {
   EXPECT_EQ(a.tissue.mesh.nodes, b.tissue.mesh.nodes);
   EXPECT_EQ(a.tissue.mesh.tets, b.tissue.mesh.tets);
   EXPECT_EQ(a.tissue.node_bone, b.tissue.node_bone);
+  EXPECT_TRUE(template_to_bytes(a) == template_to_bytes(b));  // every field, bit for bit
 }
 
 // The only entry folder below the cache folder.
@@ -85,25 +88,26 @@ TEST(TemplateCache, ACorruptOrTamperedEntryIsRebuiltNeverTrusted) {
   cached_template(coarse(), false, o);
   const fs::path entry = only_entry(o.folder);
   const TorsoTemplate truth = generate_template(coarse(), false);
-  // A changed byte in a bone surface that still parses, a truncated file, a missing file.
-  for (int spoil = 0; spoil < 3; ++spoil) {
+  // A changed byte in the middle of the record (the digest must see it: it may well still
+  // parse, as another template), a truncated record, a missing record, a missing key file.
+  for (int spoil = 0; spoil < 4; ++spoil) {
     SCOPED_TRACE(spoil);
-    const fs::path f = entry / "bones/T7.vtp";
+    const fs::path f = entry / "template.bin";
+    ASSERT_TRUE(fs::exists(f));
     if (spoil == 0) {
-      // One digit of a number changed: still valid JSON, another template.
-      std::string text;
+      std::string bytes;
       {
-        std::ifstream in(entry / "template.json", std::ios::binary);
-        text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        std::ifstream in(f, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
       }
-      const size_t at = text.find_first_of("0123456789", 200);
-      ASSERT_NE(at, std::string::npos);
-      text[at] = text[at] == '1' ? '2' : '1';
-      std::ofstream(entry / "template.json", std::ios::binary | std::ios::trunc) << text;
+      bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+      std::ofstream(f, std::ios::binary | std::ios::trunc) << bytes;
     } else if (spoil == 1) {
       fs::resize_file(f, fs::file_size(f) / 2);
-    } else {
+    } else if (spoil == 2) {
       fs::remove(f);
+    } else {
+      fs::remove(entry / "cache-key.txt");
     }
     CacheOutcome outcome = CacheOutcome::kDisabled;
     const TorsoTemplate t = cached_template(coarse(), false, o, {}, &outcome);

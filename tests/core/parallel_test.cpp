@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <thread>
 #include <cmath>
 #include <vector>
 
@@ -46,6 +49,26 @@ TEST(OrderedChunks, EmitsInChunkOrderAfterTheirComputeAndGiveTheSameBitsOnAnyThr
   EXPECT_EQ(one, two);
   EXPECT_EQ(one, many);
   ordered_chunks(0, buffers, 2, [](int, int) { FAIL(); }, [](int, int) { FAIL(); });
+}
+
+// Both functions run, each once, and side by side when a thread is free (each waits for the
+// other to have started, with a time limit so that a one-core machine still passes);
+// an exception of either reaches the caller.
+TEST(SideBySide, RunsBothAndRethrowsAnException) {
+  std::atomic<int> a{0}, b{0};
+  std::atomic<bool> a_saw_b{false}, b_saw_a{false};
+  auto wait_for = [](const std::atomic<int>& other) {
+    for (int i = 0; i < 2000 && other.load() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return other.load() != 0;
+  };
+  side_by_side([&] { ++a; a_saw_b = wait_for(b); }, [&] { ++b; b_saw_a = wait_for(a); });
+  EXPECT_EQ(a.load(), 1);
+  EXPECT_EQ(b.load(), 1);
+  if (job_count(0) >= 2) {
+    EXPECT_TRUE(a_saw_b.load() && b_saw_a.load()) << "not side by side on a machine of 2 or more cores";
+  }
+  EXPECT_THROW(side_by_side([] {}, [] { throw std::runtime_error("b"); }), std::runtime_error);
+  EXPECT_THROW(side_by_side([] { throw std::invalid_argument("a"); }, [] {}), std::invalid_argument);
 }
 
 }  // namespace

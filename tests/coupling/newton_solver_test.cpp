@@ -122,6 +122,39 @@ TEST(NewtonSolver, AWorkspaceCarriesThePatternAndSymbolicFactorizationToTheNextS
   EXPECT_LT(total_gradient({&chain.joints}, third).norm(), 1e-6);
 }
 
+// The analysis made ahead (a fit makes it during its warm start) serves the next solve,
+// which reports its time as its own analysis; the solve after that reuses it.
+TEST(NewtonSolver, AnAnalysisMadeAheadServesTheNextSolveAndIsReportedByIt) {
+  SpineChain chain = make_spine_chain();
+  add_scoliosis_targets(chain, 1e5);
+  const EnergyList energies = {&chain.joints, &chain.targets};
+  Configuration alone = chain.rest;
+  const NewtonReport r0 = newton_solve(energies, alone);
+  ASSERT_TRUE(r0.converged);
+
+  NewtonWorkspace ws;
+  EXPECT_FALSE(ws.analyzed_for(chain.rest));
+  const double ahead = ws.analyze(energies, chain.rest);
+  EXPECT_GT(ahead, 0.0);
+  EXPECT_TRUE(ws.analyzed_for(chain.rest));
+  EXPECT_EQ(ws.analyses, 1);
+  NewtonOptions opt;
+  opt.workspace = &ws;
+  Configuration first = chain.rest, second = chain.rest;
+  const NewtonReport r1 = newton_solve(energies, first, opt);
+  EXPECT_FALSE(r1.reused_analysis);
+  EXPECT_EQ(r1.time_analysis, ahead);
+  EXPECT_EQ(ws.analyses, 1) << "analyzed again";
+  EXPECT_EQ(r1.iterations, r0.iterations);
+  for (int b = 0; b < alone.num_bodies(); ++b) EXPECT_EQ(first.body(b).t, alone.body(b).t);
+  const NewtonReport r2 = newton_solve(energies, second, opt);
+  EXPECT_TRUE(r2.reused_analysis);
+  EXPECT_EQ(r2.time_analysis, 0.0);
+  // A layout of another size is not served by it.
+  const Configuration other(std::vector<Pose>(2), Eigen::Matrix3Xd(3, 0));
+  EXPECT_FALSE(ws.analyzed_for(other));
+}
+
 TEST(NewtonSolver, ExactAndProjectedModesReachTheSameEquilibrium) {
   SpineChain chain = make_spine_chain();
   add_scoliosis_targets(chain, 1e5);

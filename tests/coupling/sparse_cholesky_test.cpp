@@ -80,6 +80,12 @@ TEST(SparseCholesky, RunsTheBlasOnOneThreadPerTaskWhileTasksRunSideBySide) {
   EXPECT_EQ(seen[0], before);
   EXPECT_THROW(parallel_for_each(4, 2, [](int i) { if (i == 1) throw std::runtime_error("task"); }), std::runtime_error);
   EXPECT_EQ(blas_threads(), before) << "restored after an exception";
+  // side_by_side too: the fit's warm start beside the solver's analysis.
+  int in_a = -1, in_b = -1;
+  side_by_side([&] { in_a = blas_threads(); }, [&] { in_b = blas_threads(); });
+  EXPECT_EQ(in_a, 1);
+  EXPECT_EQ(in_b, 1);
+  EXPECT_EQ(blas_threads(), before);
 }
 
 TEST(SparseCholesky, SolvesPositiveDefiniteSystems) {
