@@ -77,7 +77,11 @@ void SparseAssembler::analyze(const EnergyList& energies, const Configuration& q
   block_offsets_.assign(1, 0);
   PatternSink sink(*this, n);
   for (const Energy* e : energies) e->add_hessian(q, PsdProjection::kNone, sink);
+  if (!build_pattern_by_group(n)) build_pattern_by_dof(n);
+  values_.assign(pattern_.row_idx.size(), 0.0);
+}
 
+void SparseAssembler::build_pattern_by_dof(int n) {
   // Unique upper-triangle entries, plus the whole diagonal: the rows of each column counted,
   // placed, then sorted and made unique column by column.
   std::vector<std::int64_t> start(static_cast<size_t>(n) + 1, 0);
@@ -150,7 +154,131 @@ void SparseAssembler::analyze(const EnergyList& energies, const Configuration& q
     }
     slot_offsets_.push_back(static_cast<std::int64_t>(slots_.size()));
   }
-  values_.assign(pattern_.row_idx.size(), 0.0);
+}
+
+
+bool SparseAssembler::build_pattern_by_group(int n) {
+  if (n % 3 != 0) return false;
+  const size_t nb = block_offsets_.size() - 1;
+  for (size_t b = 0; b < nb; ++b) {
+    const int* d = block_dofs_.data() + block_offsets_[b];
+    const int s = block_offsets_[b + 1] - block_offsets_[b];
+    if (s % 3 != 0) return false;
+    for (int k = 0; k < s; k += 3) {
+      if (d[k] % 3 != 0 || d[k + 1] != d[k] + 1 || d[k + 2] != d[k] + 2) return false;
+    }
+  }
+  const int ng = n / 3;
+  // Group pattern, upper triangle with the diagonal group of every group some block names:
+  // counted, placed in block order, then sorted and made unique per group column.
+  std::vector<std::int64_t> start(static_cast<size_t>(ng) + 1, 0);
+  std::vector<char> present(static_cast<size_t>(ng), 0);
+  for (size_t b = 0; b < nb; ++b) {
+    const int* d = block_dofs_.data() + block_offsets_[b];
+    const int m = (block_offsets_[b + 1] - block_offsets_[b]) / 3;
+    for (int q = 0; q < m; ++q) {
+      const int gq = d[3 * q] / 3;
+      present[static_cast<size_t>(gq)] = 1;
+      for (int p = 0; p < m; ++p) {
+        if (d[3 * p] <= d[3 * q]) ++start[static_cast<size_t>(gq) + 1];
+      }
+    }
+  }
+  for (int g = 0; g < ng; ++g) start[static_cast<size_t>(g) + 1] += start[static_cast<size_t>(g)];
+  std::vector<int> rows(static_cast<size_t>(start[static_cast<size_t>(ng)]));
+  std::vector<std::int64_t> fill(start.begin(), start.end() - 1);
+  for (size_t b = 0; b < nb; ++b) {
+    const int* d = block_dofs_.data() + block_offsets_[b];
+    const int m = (block_offsets_[b + 1] - block_offsets_[b]) / 3;
+    for (int q = 0; q < m; ++q) {
+      const int gq = d[3 * q] / 3;
+      for (int p = 0; p < m; ++p) {
+        if (d[3 * p] <= d[3 * q]) rows[static_cast<size_t>(fill[static_cast<size_t>(gq)]++)] = d[3 * p] / 3;
+      }
+    }
+  }
+  // Per group column: its sorted unique group rows (the diagonal group last), then each
+  // placed entry rewritten as the index of its row within the column.
+  std::vector<int> group_ptr(static_cast<size_t>(ng) + 1, 0), group_rows;
+  group_rows.reserve(rows.size() / 4);
+  std::vector<int> seen(static_cast<size_t>(ng), -1), where(static_cast<size_t>(ng), -1);
+  for (int g = 0; g < ng; ++g) {
+    const size_t first = group_rows.size();
+    for (std::int64_t k = start[static_cast<size_t>(g)]; k < start[static_cast<size_t>(g) + 1]; ++k) {
+      const int r = rows[static_cast<size_t>(k)];
+      if (seen[static_cast<size_t>(r)] == g) continue;
+      seen[static_cast<size_t>(r)] = g;
+      group_rows.push_back(r);
+    }
+    std::sort(group_rows.begin() + static_cast<std::ptrdiff_t>(first), group_rows.end());
+    group_ptr[static_cast<size_t>(g) + 1] = static_cast<int>(group_rows.size());
+    for (size_t k = first; k < group_rows.size(); ++k) where[static_cast<size_t>(group_rows[k])] = static_cast<int>(k - first);
+    for (std::int64_t k = start[static_cast<size_t>(g)]; k < start[static_cast<size_t>(g) + 1]; ++k) {
+      rows[static_cast<size_t>(k)] = where[static_cast<size_t>(rows[static_cast<size_t>(k)])];
+    }
+  }
+  // The dof pattern: column 3g + c holds rows 3r, 3r + 1, 3r + 2 of every group row r < g
+  // and 3g .. 3g + c; a group no block names has its diagonal only.
+  pattern_ = SymmetricPattern{};
+  pattern_.n = n;
+  pattern_.col_ptr.assign(static_cast<size_t>(n) + 1, 0);
+  pattern_.diagonal.resize(static_cast<size_t>(n));
+  for (int g = 0; g < ng; ++g) {
+    const int above = present[static_cast<size_t>(g)] ? group_ptr[static_cast<size_t>(g) + 1] - group_ptr[static_cast<size_t>(g)] - 1 : 0;
+    for (int c = 0; c < 3; ++c) {
+      const int col = 3 * g + c;
+      const int len = present[static_cast<size_t>(g)] ? 3 * above + c + 1 : 1;
+      pattern_.col_ptr[static_cast<size_t>(col) + 1] = pattern_.col_ptr[static_cast<size_t>(col)] + len;
+    }
+  }
+  pattern_.row_idx.resize(static_cast<size_t>(pattern_.col_ptr[static_cast<size_t>(n)]));
+  for (int g = 0; g < ng; ++g) {
+    for (int c = 0; c < 3; ++c) {
+      const int col = 3 * g + c;
+      int* out = pattern_.row_idx.data() + pattern_.col_ptr[static_cast<size_t>(col)];
+      if (present[static_cast<size_t>(g)]) {
+        for (int k = group_ptr[static_cast<size_t>(g)]; k < group_ptr[static_cast<size_t>(g) + 1] - 1; ++k) {
+          for (int a = 0; a < 3; ++a) *out++ = 3 * group_rows[static_cast<size_t>(k)] + a;
+        }
+        for (int a = 0; a < c; ++a) *out++ = 3 * g + a;
+      }
+      *out = col;
+      pattern_.diagonal[static_cast<size_t>(col)] = static_cast<int>(out - pattern_.row_idx.data());
+    }
+  }
+  // Slots, visiting the blocks' group pairs in the order they were placed above.
+  std::int64_t entries = 0;
+  slot_offsets_.assign(1, 0);
+  for (size_t b = 0; b < nb; ++b) {
+    const std::int64_t s = block_offsets_[b + 1] - block_offsets_[b];
+    entries += s * s;
+    slot_offsets_.push_back(entries);
+  }
+  slots_.assign(static_cast<size_t>(entries), -1);
+  std::copy(start.begin(), start.end() - 1, fill.begin());
+  for (size_t b = 0; b < nb; ++b) {
+    const int* d = block_dofs_.data() + block_offsets_[b];
+    const int s = block_offsets_[b + 1] - block_offsets_[b];
+    const int m = s / 3;
+    int* slot = slots_.data() + slot_offsets_[b];
+    for (int q = 0; q < m; ++q) {
+      const int gq = d[3 * q] / 3;
+      const int last = group_ptr[static_cast<size_t>(gq) + 1] - group_ptr[static_cast<size_t>(gq)] - 1;  // the diagonal group's index
+      for (int p = 0; p < m; ++p) {
+        if (d[3 * p] > d[3 * q]) continue;
+        const int k = rows[static_cast<size_t>(fill[static_cast<size_t>(gq)]++)];
+        for (int c = 0; c < 3; ++c) {
+          const int base = pattern_.col_ptr[static_cast<size_t>(d[3 * q] + c)] + 3 * k;
+          for (int a = 0; a < 3; ++a) {
+            // Within the diagonal group only the upper triangle (a <= c) is stored.
+            if (k == last && a > c) continue;
+            slot[static_cast<size_t>(3 * q + c) * static_cast<size_t>(s) + static_cast<size_t>(3 * p + a)] = base + a;
+          }
+        }
+      }
+    }
+  }
+  return true;
 }
 
 bool SparseAssembler::scatter(const EnergyList& energies, const Configuration& q, const std::function<void(HessianSink&)>& emit) {

@@ -58,6 +58,12 @@ class SparseAssembler {
   bool scatter(const EnergyList& energies, const Configuration& q, const std::function<void(HessianSink&)>& emit);
   friend class PatternSink;
   friend class ValueSink;
+  /// The pattern and slots from the recorded blocks: dof by dof (any block), or through
+  /// the pattern of 3-dof groups when every block lists whole groups (3k, 3k+1, 3k+2 in a
+  /// row: a node, a bone's translation or rotation), nine times fewer entries to sort.
+  /// Both give the same pattern and slots.
+  void build_pattern_by_dof(int n);
+  bool build_pattern_by_group(int n);
 
   SymmetricPattern pattern_;
   std::vector<double> values_;
