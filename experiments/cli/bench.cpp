@@ -198,7 +198,7 @@ void run_bench(const BenchOptions& options, std::ostream& out) {
       cached_template(p, true, cache, {}, &second);
       const double read = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
       std::filesystem::remove_all(tmpl);
-      std::snprintf(line, sizeof line, "), mechanical model %.2f s; from the cache %.2f s%s\n", build, read,
+      std::snprintf(line, sizeof line, "), mechanical model %.2f s; from the cache %.3f s%s\n", build, read,
                     built == CacheOutcome::kBuilt && second == CacheOutcome::kHit ? "" : " (cache not used)");
       out << line;
     }
