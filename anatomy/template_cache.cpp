@@ -1,5 +1,6 @@
 #include "anatomy/template_cache.h"
 
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -80,6 +81,39 @@ std::string number(double v) {
   return b;
 }
 
+constexpr const char* kCommand = "template-cache";
+
+// The build a key belongs to: its first two lines (program version, template sources).
+std::string build_of(const std::string& key) {
+  const size_t first = key.find('\n');
+  const size_t second = first == std::string::npos ? first : key.find('\n', first + 1);
+  return second == std::string::npos ? key : key.substr(0, second + 1);
+}
+
+// Entries of other builds (another version, other template sources) written more than
+// kStaleAfter ago: removed whenever an entry is written, so that the cache does not grow
+// by a template set with every upgrade. A folder that is not a cache entry holding nothing
+// else is never touched; failures are ignored (a concurrent run may be at the same work).
+constexpr auto kStaleAfter = std::chrono::hours(24 * 7);
+
+void prune_other_builds(const fs::path& folder, const std::string& key) {
+  const std::string build = build_of(key);
+  std::error_code ec;
+  const auto now = fs::file_time_type::clock::now();
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path dir = it->path();
+    if (dir.filename().string().front() == '.' || !it->is_directory(ec)) continue;
+    try {
+      const fs::path key_path = dir / kKeyFile;
+      if (!fs::is_regular_file(key_path) || build_of(read_all(key_path)) == build) continue;
+      if (now - fs::last_write_time(key_path) < kStaleAfter) continue;
+      if (!replaceable_result_problem(dir, kCommand).empty()) continue;
+      fs::remove_all(dir);
+    } catch (const std::exception&) {
+    }
+  }
+}
+
 }  // namespace
 
 std::optional<fs::path> template_cache_folder(const TemplateCacheOptions& o) {
@@ -129,7 +163,7 @@ TorsoTemplate cached_template(const TemplateParameters& parameters, bool with_ti
   try {
     fs::create_directories(*folder);
     OutputOptions o;
-    o.command = "template-cache";
+    o.command = kCommand;
     o.option = "template cache";
     // An entry that is not ours (no marker) is left alone and the template not cached.
     OutputDir out(entry, o);
@@ -138,6 +172,7 @@ TorsoTemplate cached_template(const TemplateParameters& parameters, bool with_ti
     out.write(kKeyFile, key_file(key, record));
     out.commit();
     report(stale ? CacheOutcome::kRebuilt : CacheOutcome::kBuilt);
+    prune_other_builds(*folder, key);
   } catch (const std::exception&) {
     report(CacheOutcome::kDisabled);  // a cache that cannot be written is no reason to fail
   }

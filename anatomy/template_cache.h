@@ -9,7 +9,9 @@
 /// VTK files take tens) and a key file holding the key and a digest and the size of the
 /// record; an entry whose key or digest does not match, or that cannot be read (corrupt,
 /// half-replaced by a concurrent writer), is rebuilt, never trusted. Entries are written
-/// atomically (OutputDir).
+/// atomically (OutputDir). Writing an entry removes the entries of other builds (another
+/// version or other template sources) written more than a week before, and nothing that is
+/// not an entry.
 
 #include <filesystem>
 #include <optional>

@@ -2,6 +2,7 @@
 
 #include "anatomy/template_binary.h"
 
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -133,6 +134,58 @@ TEST(TemplateCache, AFolderThatIsNotAnEntryIsLeftAloneAndTheTemplateStillGenerat
   EXPECT_EQ(outcome, CacheOutcome::kDisabled);
   EXPECT_EQ(t.bones.size(), 43u);
   EXPECT_TRUE(fs::exists(entry / "mine.txt"));
+  fs::remove_all(o.folder);
+}
+
+// Writing an entry removes the entries of other builds written more than a week before:
+// not a recent one of another build, not an old one of this build, not a folder that is not
+// an entry, not an entry holding a file of the user's.
+TEST(TemplateCache, WritingAnEntryRemovesOldEntriesOfOtherBuildsOnly) {
+  TemplateCacheOptions o;
+  o.folder = fresh("prune");
+  cached_template(coarse(), false, o);
+  const fs::path entry = only_entry(o.folder);
+  const auto old_time = fs::file_time_type::clock::now() - std::chrono::hours(24 * 8);
+  // Copies of the entry as other builds' (their sources line changed) or this build's.
+  auto copy = [&](const std::string& name, bool other_build, bool old) {
+    const fs::path d = o.folder / name;
+    fs::copy(entry, d, fs::copy_options::recursive);
+    if (other_build) {
+      std::string key;
+      {
+        std::ifstream in(d / "cache-key.txt", std::ios::binary);
+        key.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      }
+      const size_t at = key.find("sources ");
+      EXPECT_NE(at, std::string::npos);
+      key.insert(at + 8, "0ther");
+      std::ofstream(d / "cache-key.txt", std::ios::binary | std::ios::trunc) << key;
+    }
+    if (old) fs::last_write_time(d / "cache-key.txt", old_time);
+    return d;
+  };
+  const fs::path old_other = copy("old_other", true, true);
+  const fs::path new_other = copy("new_other", true, false);
+  const fs::path old_same = copy("old_same", false, true);
+  const fs::path old_other_with_user_file = copy("old_other_user", true, true);
+  std::ofstream(old_other_with_user_file / "notes.txt") << "mine";
+  const fs::path user = o.folder / "user_folder";
+  fs::create_directories(user);
+  std::ofstream(user / "cache-key.txt") << "torsomorph 0\nsources x\n";
+  fs::last_write_time(user / "cache-key.txt", old_time);
+
+  CacheOutcome outcome = CacheOutcome::kDisabled;
+  cached_template(coarse(), true, o, {}, &outcome);  // another entry: written, then the pruning
+  EXPECT_EQ(outcome, CacheOutcome::kBuilt);
+  EXPECT_FALSE(fs::exists(old_other));
+  EXPECT_TRUE(fs::exists(new_other));
+  EXPECT_TRUE(fs::exists(old_same));
+  EXPECT_TRUE(fs::exists(old_other_with_user_file / "notes.txt"));
+  EXPECT_TRUE(fs::exists(user / "cache-key.txt"));
+  EXPECT_TRUE(fs::exists(entry / "template.bin"));
+  CacheOutcome again = CacheOutcome::kDisabled;
+  cached_template(coarse(), false, o, {}, &again);
+  EXPECT_EQ(again, CacheOutcome::kHit);
   fs::remove_all(o.folder);
 }
 
