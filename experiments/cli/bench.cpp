@@ -144,12 +144,15 @@ void run_bench(const BenchOptions& options, std::ostream& out) {
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::ifstream in((code == 3 ? std::filesystem::path(dir.string() + kNotConvergedSuffix) : dir) / "metrics.json");
       const nlohmann::json m = nlohmann::json::parse(in);
-      char line[400];
+      char line[600];
       std::snprintf(line, sizeof line,
-                    "fit of %s (%s, %d tetrahedra): %.2f s = template %.2f + model %.2f + solve %.2f (%d Newton steps, "
-                    "factorization %.2f) + metrics and output %.2f s; exit %d\n",
+                    "fit of %s (%s, %d tetrahedra): %.2f s = template %.2f + model %.2f + warm start %.2f (the solver's "
+                    "analysis beside it: %.2f, waited for %.3f) + solve %.2f (%d Newton steps, factorization %.2f) + metrics and "
+                    "output %.2f s; exit %d\n",
                     options.fit_case.c_str(), tissue ? "soft tissue" : "no soft tissue", m["model"]["tetrahedra"].get<int>(), total,
-                    m["timing"]["template_s"].get<double>(), m["timing"]["model_s"].get<double>(), m["timing"]["solve_s"].get<double>(),
+                    m["timing"]["template_s"].get<double>(), m["timing"]["model_s"].get<double>(),
+                    m["timing"]["warm_start_s"].get<double>(), m["solver"]["time_s"]["analysis"].get<double>(),
+                    m["timing"]["analysis_wait_s"].get<double>(), m["timing"]["solve_s"].get<double>(),
                     m["solver"]["iterations"].get<int>(), m["solver"]["time_s"]["factorization"].get<double>(),
                     m["timing"]["metrics_and_output_s"].get<double>(), code);
       out << line;
