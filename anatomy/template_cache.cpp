@@ -102,7 +102,7 @@ void prune_other_builds(const fs::path& folder, const std::string& key) {
   const auto now = fs::file_time_type::clock::now();
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
     const fs::path dir = it->path();
-    if (dir.filename().string().front() == '.' || !it->is_directory(ec)) continue;
+    if (dir.filename().string().front() == '.' || it->is_symlink(ec) || !it->is_directory(ec)) continue;
     try {
       const fs::path key_path = dir / kKeyFile;
       if (!fs::is_regular_file(key_path) || build_of(read_all(key_path)) == build) continue;

@@ -169,6 +169,12 @@ TEST(TemplateCache, WritingAnEntryRemovesOldEntriesOfOtherBuildsOnly) {
   const fs::path old_same = copy("old_same", false, true);
   const fs::path old_other_with_user_file = copy("old_other_user", true, true);
   std::ofstream(old_other_with_user_file / "notes.txt") << "mine";
+  // A link to an old entry of another build elsewhere: neither followed nor removed.
+  const fs::path elsewhere = fresh("prune_elsewhere");
+  fs::create_directories(elsewhere);
+  fs::copy(old_other, elsewhere / "entry", fs::copy_options::recursive);
+  fs::last_write_time(elsewhere / "entry" / "cache-key.txt", old_time);
+  fs::create_directory_symlink(elsewhere / "entry", o.folder / "linked");
   const fs::path user = o.folder / "user_folder";
   fs::create_directories(user);
   std::ofstream(user / "cache-key.txt") << "torsomorph 0\nsources x\n";
@@ -183,10 +189,13 @@ TEST(TemplateCache, WritingAnEntryRemovesOldEntriesOfOtherBuildsOnly) {
   EXPECT_TRUE(fs::exists(old_other_with_user_file / "notes.txt"));
   EXPECT_TRUE(fs::exists(user / "cache-key.txt"));
   EXPECT_TRUE(fs::exists(entry / "template.bin"));
+  EXPECT_TRUE(fs::is_symlink(o.folder / "linked"));
+  EXPECT_TRUE(fs::exists(elsewhere / "entry" / "template.bin"));
   CacheOutcome again = CacheOutcome::kDisabled;
   cached_template(coarse(), false, o, {}, &again);
   EXPECT_EQ(again, CacheOutcome::kHit);
   fs::remove_all(o.folder);
+  fs::remove_all(elsewhere);
 }
 
 TEST(TemplateCache, HonoursXdgCacheHomeThenHomeAndCanBeTurnedOff) {
