@@ -69,9 +69,11 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
     points.push_back({name, "target", bone ? bone->name : "", e.b.X_BF.t / kM});
   }
   // The model's files and the pictures side by side (each takes tens of milliseconds).
+  const TissueSurfaces surfaces = deformed_tissue_surfaces(model, r.solution, kCaseFrame);
   side_by_side(
       [&] {
-        const ModelFiles files = write_model_files(model, r.solution, points, kCaseFrame, [&](const std::string& f) { return out.file(f); });
+        const ModelFiles files =
+            write_model_files(model, r.solution, points, kCaseFrame, [&](const std::string& f) { return out.file(f); }, surfaces);
         write_pvd(out.file("model.pvd"), files.pvd);
         out.write("convergence.csv", convergence_csv(r.report));
 
@@ -83,9 +85,10 @@ fs::path write_fit_result(const FitResult& r, const FitSources& sources, OutputD
         // Pictures: the fitted bones, the deformed skin and cartilage, the annotated centres and
         // the target frames' superior axes.
         TorsoTemplate drawn = r.moved;
-        const TissueSurfaces surfaces = deformed_tissue_surfaces(model, r.solution);
-        drawn.tissue.skin = surfaces.skin;
-        if (surfaces.cartilage.num_triangles() > 0) drawn.tissue.regions.push_back({"costal_cartilage", 1, "", "", surfaces.cartilage});
+        drawn.tissue.skin = TriangleMesh{surfaces.skin.points, surfaces.skin.triangles};
+        if (surfaces.cartilage.triangles.cols() > 0) {
+          drawn.tissue.regions.push_back({"costal_cartilage", 1, "", "", TriangleMesh{surfaces.cartilage.points, surfaces.cartilage.triangles}});
+        }
         for (bool frontal : {true, false}) {
           SvgCanvas svg;
           svg.title(std::string(frontal ? "frontal" : "sagittal") + " view of the fit" + (r.input.id.empty() ? "" : " of " + r.input.id) +

@@ -4,6 +4,7 @@
 #include <map>
 #include <numeric>
 #include <stdexcept>
+#include <tuple>
 
 #include "experiments/metrics/metrics.h"
 #include "experiments/output/view_script.h"
@@ -176,18 +177,17 @@ PolyData joints_polydata(const TorsoModel& model, const Configuration& q, const 
   return d;
 }
 
-TissueSurfaces deformed_tissue_surfaces(const TorsoModel& model, const Configuration& q) {
+TissueSurfaces deformed_tissue_surfaces(const TorsoModel& model, const Configuration& q, const std::string& frame) {
   TissueSurfaces s;
   if (const EmbeddedTissue* tissue = model.tissue()) {
-    const auto [skin, cartilage] = tissue_surfaces(model.template_data(), kMillimetresPerMetre * tissue->node_positions(q), kCaseFrame);
-    s.skin = TriangleMesh{skin.points, skin.triangles};
-    s.cartilage = TriangleMesh{cartilage.points, cartilage.triangles};
+    std::tie(s.skin, s.cartilage) = tissue_surfaces(model.template_data(), kMillimetresPerMetre * tissue->node_positions(q), frame);
   }
   return s;
 }
 
 ModelFiles write_model_files(const TorsoModel& model, const Configuration& q, const std::vector<NamedPoint>& extra_landmarks,
-                                        const std::string& frame, const std::function<std::filesystem::path(const std::string&)>& file) {
+                             const std::string& frame, const std::function<std::filesystem::path(const std::string&)>& file,
+                             const TissueSurfaces& surfaces) {
   const TorsoTemplate& rest = model.template_data();
   ModelFiles written;
   std::vector<PvdEntry>& pvd = written.pvd;
@@ -202,11 +202,10 @@ ModelFiles write_model_files(const TorsoModel& model, const Configuration& q, co
     add_tissue_mechanics(g, *tissue, q);
     write_vtu(file("tissue.vtu"), g);
     add("tissue.vtu", "tissue");
-    const auto [skin, cartilage] = tissue_surfaces(rest, nodes, frame);
-    write_vtp(file("skin.vtp"), skin);
+    write_vtp(file("skin.vtp"), surfaces.skin);
     add("skin.vtp", "skin");
-    if (cartilage.triangles.cols() > 0) {  // a custom template may have no cartilage
-      write_vtp(file("cartilage.vtp"), cartilage);
+    if (surfaces.cartilage.triangles.cols() > 0) {  // a custom template may have no cartilage
+      write_vtp(file("cartilage.vtp"), surfaces.cartilage);
       add("cartilage.vtp", "cartilage");
     }
   }

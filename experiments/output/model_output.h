@@ -54,13 +54,16 @@ struct ModelFiles {
   std::vector<PvdEntry> pvd;      ///< the entries of model.pvd
 };
 /// The skin and the costal cartilage's surface where configuration q moves the tissue, as
-/// skin.vtp and cartilage.vtp draw them (empty without tissue) [mm].
+/// skin.vtp and cartilage.vtp hold them (no points without tissue) [mm].
 struct TissueSurfaces {
-  TriangleMesh skin, cartilage;
+  PolyData skin, cartilage;
 };
-TissueSurfaces deformed_tissue_surfaces(const TorsoModel& model, const Configuration& q);
+TissueSurfaces deformed_tissue_surfaces(const TorsoModel& model, const Configuration& q, const std::string& frame);
 
+/// `surfaces`: deformed_tissue_surfaces(model, q, frame), made once for these files and the
+/// pictures of the same configuration.
 ModelFiles write_model_files(const TorsoModel& model, const Configuration& q, const std::vector<NamedPoint>& extra_landmarks,
-                                        const std::string& frame, const std::function<std::filesystem::path(const std::string&)>& file);
+                             const std::string& frame, const std::function<std::filesystem::path(const std::string&)>& file,
+                             const TissueSurfaces& surfaces);
 
 }  // namespace torsomorph

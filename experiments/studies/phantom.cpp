@@ -502,7 +502,8 @@ void write_phantom(const Phantom& p, const OutputDir& out, const std::string& pr
   out.write(prefix + kTruthFolder + "/metrics.json", truth.dump(2) + "\n");
   out.write(prefix + kTruthFolder + "/phantom.json", p.description().dump(2) + "\n");
   const fs::path folder = out.file(prefix + kTruthFolder);
-  const ModelFiles files = write_model_files(*p.model, p.solution, {}, kPhantomFrame, [&](const std::string& f) { return folder / f; });
+  const ModelFiles files = write_model_files(*p.model, p.solution, {}, kPhantomFrame, [&](const std::string& f) { return folder / f; },
+                                             deformed_tissue_surfaces(*p.model, p.solution, kPhantomFrame));
   write_pvd(folder / "model.pvd", files.pvd);
   out.write(prefix + kTruthFolder + "/view.py", view_script());
 }
