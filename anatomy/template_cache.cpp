@@ -5,13 +5,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 #include <system_error>
 
 #include "anatomy/template_binary.h"
 #include "anatomy/template_source_hash.h"
 #include "core/errors.h"
+#include "core/input_file.h"
 #include "core/output_dir.h"
 
 namespace torsomorph {
@@ -23,6 +23,8 @@ namespace {
 constexpr const char* kKeyFile = "cache-key.txt";
 
 constexpr const char* kRecordFile = "template.bin";
+// A key file is a few hundred bytes; anything much larger is not one.
+constexpr std::size_t kMaxKeyBytes = 1 << 16;
 
 std::uint64_t fnv1a(std::uint64_t h, const std::string& bytes) {
   for (const unsigned char c : bytes) {
@@ -34,8 +36,8 @@ std::uint64_t fnv1a(std::uint64_t h, const std::string& bytes) {
 constexpr std::uint64_t kFnvBasis = 1469598103934665603ull;
 
 // The record's digest: FNV-1a's step over 8-byte words, each followed by a shift to fold
-// the high bits down (then the last bytes one by one); a few milliseconds for megabytes,
-// several times faster than the byte-wise hash.
+// the high bits down (then the last bytes one by one): one multiplication per 8 bytes
+// instead of one per byte.
 std::uint64_t word_digest(const std::string& bytes) {
   std::uint64_t h = kFnvBasis;
   size_t i = 0;
@@ -57,17 +59,6 @@ std::string hex(std::uint64_t v) {
   char b[17];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
   return b;
-}
-
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary | std::ios::ate);
-  if (!in) throw std::runtime_error("cannot read " + p.string());
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw std::runtime_error("cannot read " + p.string());
-  std::string bytes(static_cast<size_t>(size), '\0');
-  in.seekg(0);
-  if (!in.read(bytes.data(), size)) throw std::runtime_error("cannot read " + p.string());
-  return bytes;
 }
 
 // The key file's content for a record.
@@ -105,7 +96,7 @@ void prune_other_builds(const fs::path& folder, const std::string& key) {
     if (dir.filename().string().front() == '.' || it->is_symlink(ec) || !it->is_directory(ec)) continue;
     try {
       const fs::path key_path = dir / kKeyFile;
-      if (!fs::is_regular_file(key_path) || build_of(read_all(key_path)) == build) continue;
+      if (!fs::is_regular_file(key_path) || build_of(read_input_file(key_path, kMaxKeyBytes)) == build) continue;
       if (now - fs::last_write_time(key_path) < kStaleAfter) continue;
       if (!replaceable_result_problem(dir, kCommand).empty()) continue;
       fs::remove_all(dir);
@@ -147,8 +138,8 @@ TorsoTemplate cached_template(const TemplateParameters& parameters, bool with_ti
   std::error_code ec;
   if (fs::is_directory(entry, ec)) {
     try {
-      const std::string stored = read_all(entry / kKeyFile);
-      const std::string record = read_all(entry / kRecordFile);
+      const std::string stored = read_input_file(entry / kKeyFile, kMaxKeyBytes);
+      const std::string record = read_input_file(entry / kRecordFile);
       if (stored == key_file(key, record)) {
         TorsoTemplate t = template_from_bytes(record);
         if (progress) progress("template from the cache");

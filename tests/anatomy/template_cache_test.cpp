@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include "tests/scratch.h"
 
@@ -118,6 +119,22 @@ TEST(TemplateCache, ACorruptOrTamperedEntryIsRebuiltNeverTrusted) {
     cached_template(coarse(), false, o, {}, &again);
     EXPECT_EQ(again, CacheOutcome::kHit);
   }
+  fs::remove_all(o.folder);
+}
+
+// A FIFO where the record should be is never opened (reading it would wait forever): the
+// template is generated, and the entry holding it is left alone.
+TEST(TemplateCache, AFifoInPlaceOfTheRecordIsNotRead) {
+  TemplateCacheOptions o;
+  o.folder = fresh("fifo");
+  cached_template(coarse(), false, o);
+  const fs::path entry = only_entry(o.folder);
+  fs::remove(entry / "template.bin");
+  ASSERT_EQ(::mkfifo((entry / "template.bin").c_str(), 0600), 0);
+  CacheOutcome outcome = CacheOutcome::kHit;
+  const TorsoTemplate t = cached_template(coarse(), false, o, {}, &outcome);
+  EXPECT_NE(outcome, CacheOutcome::kHit);
+  expect_same(t, generate_template(coarse(), false));
   fs::remove_all(o.folder);
 }
 
