@@ -64,8 +64,8 @@ double NewtonWorkspace::analyze(const EnergyList& energies, const Configuration&
   assembler.analyze(energies, q);
   cholesky.analyze(assembler.pattern());
   ++analyses;
-  analyzed_ahead_seconds = seconds_since(t0);
-  return analyzed_ahead_seconds;
+  unreported_analysis_seconds = seconds_since(t0);
+  return unreported_analysis_seconds;
 }
 
 bool NewtonWorkspace::analyzed_for(const Configuration& q) const {
@@ -83,12 +83,10 @@ NewtonReport newton_solve(const EnergyList& energies, Configuration& q, const Ne
   NewtonWorkspace& ws = opt.workspace ? *opt.workspace : local;
   SparseAssembler& assembler = ws.assembler;
   SparseCholesky& cholesky = ws.cholesky;
-  if (!ws.analyzed_for(q)) {
-    report.time_analysis = ws.analyze(energies, q);
-    ws.analyzed_ahead_seconds = -1.0;
-  } else if (ws.analyzed_ahead_seconds >= 0.0) {
-    report.time_analysis = ws.analyzed_ahead_seconds;
-    ws.analyzed_ahead_seconds = -1.0;
+  if (!ws.analyzed_for(q)) ws.analyze(energies, q);
+  if (ws.unreported_analysis_seconds >= 0.0) {  // made by this solve or ahead of it
+    report.time_analysis = ws.unreported_analysis_seconds;
+    ws.unreported_analysis_seconds = -1.0;
   } else {
     report.reused_analysis = true;
   }

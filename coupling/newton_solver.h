@@ -37,8 +37,8 @@ struct NewtonWorkspace {
   double analyze(const EnergyList& energies, const Configuration& q);
   /// Whether a solve on q's layout would use the pattern held (else it analyzes anew).
   bool analyzed_for(const Configuration& q) const;
-  /// Time of an analysis made ahead by analyze() that no solve has reported yet; < 0: none.
-  double analyzed_ahead_seconds = -1.0;
+  /// Time of the last analyze() while no solve has reported it yet; < 0: none.
+  double unreported_analysis_seconds = -1.0;
 };
 
 struct NewtonOptions {
