@@ -89,7 +89,7 @@ void parallel_ranges(int n, int grain, int threads, const std::function<void(int
 void side_by_side(const std::function<void()>& a, const std::function<void()>& b) {
   // The BLAS on one thread meanwhile: a factorization on both cores while the other task
   // holds one waits for its descheduled half (the default fit's warm start beside the
-  // solver's analysis: 65-160 ms on 2 BLAS threads).
+  // solver's analysis, 15 fits each on 2 cores: median 0.16 s on 2 BLAS threads, 0.12 s on one).
   const SingleThreadedBlas blas;
   tbb::parallel_invoke(a, b);
 }

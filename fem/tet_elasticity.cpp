@@ -5,7 +5,6 @@
 
 #include <Eigen/LU>
 
-
 namespace torsomorph {
 
 TetElasticity::TetElasticity(TetMesh mesh, std::vector<Material> materials)

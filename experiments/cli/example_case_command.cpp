@@ -4,8 +4,8 @@
 
 #include "anatomy/template_cache.h"
 #include "core/errors.h"
-#include "experiments/case/aasce.h"
 #include "core/output_dir.h"
+#include "experiments/case/aasce.h"
 #include "experiments/studies/phantom.h"
 #include "experiments/studies/synthetic_case.h"
 

@@ -91,15 +91,11 @@ int run_peer_block(const PeerBlockOptions& o, std::ostream& out) {
                       {"final_gradient_norm", best.final_gradient_norm},
                       {"repeats", std::max(1, o.repeats)}};
   // The Hessian each factorizing iterate went on with (a failed exact attempt is not listed).
-  nlohmann::json hessians = nlohmann::json::array(), factorizations = nlohmann::json::array(), assemblies = nlohmann::json::array();
+  nlohmann::json hessians = nlohmann::json::array();
   for (const NewtonIteration& it : best.history) {
     if (it.factorizations > 0) hessians.push_back(it.exact_hessian ? "exact" : "projected");
-    factorizations.push_back(it.time_factorization);
-    assemblies.push_back(it.time_assembly);
   }
   j["hessians"] = hessians;
-  j["factorization_per_iterate_s"] = factorizations;
-  j["assembly_per_iterate_s"] = assemblies;
   dir.write("nodes.txt", rows(mesh.nodes));
   dir.write("tets.txt", t.str());
   dir.write("fixed.txt", fixed.str());

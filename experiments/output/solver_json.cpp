@@ -64,8 +64,8 @@ std::string convergence_svg(const NewtonReport& report, const std::string& title
     if (line.size() > 1) svg.polyline(line, colour, 0.5);
   }
   std::vector<SvgLegendEntry> legend = {{"#d7191c", "energy E [J]", "line"},
-                                                 {"#fdae61", "E minus the final energy [J]", "line"},
-                                                 {"#2b83ba", "gradient norm (N, N m)", "line"}};
+                                        {"#fdae61", "E minus the final energy [J]", "line"},
+                                        {"#2b83ba", "gradient norm (N, N m)", "line"}};
   if (std::any_of(report.history.begin(), report.history.end(), [](const NewtonIteration& it) { return it.chord && it.step > 0.0; })) {
     legend.push_back({"", "open points: reached by a chord step", "none"});
   }
