@@ -239,10 +239,12 @@ TEST_F(InputErrors, SigtermOrSigintDuringAFitLeavesNoPartialFolder) {
   const fs::path dir = *root_ / "signals";
   fs::create_directories(dir);
   for (const auto& [sig, status] : {std::pair{"TERM", "status=143"}, std::pair{"INT", "status=130"}}) {
-    // The relaxation solver's fit takes about twice as long as the signal's delay (a Newton
-    // fit may be done by then on a fast machine).
-    const CommandResult r = run("fit " + shell_arg(example("rt_ll")) + " --solver relaxation --quiet --out " + shell_arg(dir / "res") + " & pid=$!; sleep 0.7; kill -" +
-                         sig + " $pid; wait $pid 2>/dev/null; echo status=$?");
+    // The signal comes once the fit handles signals (it blocks them for its signal thread:
+    // a background job of a script starts with SIGINT ignored until then), 0.2 s later, into
+    // the relaxation solver's fit, which takes over a second (a Newton fit may be done by then).
+    const std::string handling = "for i in $(seq 400); do grep -q '^SigBlk:.*[1-9a-f]' /proc/$pid/status 2>/dev/null && break; sleep 0.025; done; sleep 0.2; ";
+    const CommandResult r = run("fit " + shell_arg(example("rt_ll")) + " --solver relaxation --quiet --out " + shell_arg(dir / "res") + " & pid=$!; " +
+                                handling + "kill -" + sig + " $pid; wait $pid 2>/dev/null; echo status=$?");
     EXPECT_NE(r.output.find(status), std::string::npos) << sig << ": killed by the signal (128 + n): " << r.output;
     EXPECT_FALSE(fs::exists(dir / "res"));
     EXPECT_EQ(partial_folders(dir), 0) << sig;
