@@ -70,17 +70,24 @@ void write_named_surface(const fs::path& file, const TriangleMesh& mesh, const s
 
 }  // namespace
 
+json template_parameters_json(const TemplateParameters& p) {
+  return {{"age_years", p.age_years},
+          {"stature_mm", p.stature_mm},
+          {"rib_cage_width_mm", p.rib_cage_width_mm},
+          {"kyphosis_deg", p.kyphosis_deg},
+          {"lordosis_deg", p.lordosis_deg},
+          {"vertebra_scale", p.vertebra_scale},
+          {"resolution", p.resolution},
+          {"max_tet_volume_mm3", p.max_tet_volume_mm3}};
+}
+
 void write_template(const TorsoTemplate& tpl, OutputDir& out) {
   json j;
   j["format"] = "torsomorph-template/1";
   j["generator"] = tpl.generator;
   j["units"] = {{"length", "mm"}, {"translational_stiffness", "N/m"}, {"rotational_stiffness", "N m/rad"},
                 {"youngs_modulus", "Pa"}};
-  const TemplateParameters& p = tpl.parameters;
-  j["parameters"] = {{"age_years", p.age_years},       {"stature_mm", p.stature_mm},
-                     {"rib_cage_width_mm", p.rib_cage_width_mm}, {"kyphosis_deg", p.kyphosis_deg},
-                     {"lordosis_deg", p.lordosis_deg}, {"vertebra_scale", p.vertebra_scale}, {"resolution", p.resolution},
-                     {"max_tet_volume_mm3", p.max_tet_volume_mm3}};
+  j["parameters"] = template_parameters_json(tpl.parameters);
   std::vector<PvdEntry> pvd;
   std::vector<std::pair<std::string, std::string>> later;  // cores and regions: file, name
   json bones = json::array();

@@ -5,6 +5,8 @@
 
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "core/output_dir.h"
 #include "anatomy/torso_template.h"
 #include "meshing/vtk_io.h"
@@ -40,5 +42,8 @@ TorsoTemplate template_from_json(const std::string& text, const std::string& jso
 /// the file and the JSON path for a broken mesh, a joint naming an unknown bone, a
 /// missing landmark of docs/metrics.md, or any malformed entry.
 TorsoTemplate read_template(const std::filesystem::path& dir);
+
+/// The generator parameters as template.json records them (`parameters`).
+nlohmann::json template_parameters_json(const TemplateParameters& p);
 
 }  // namespace torsomorph

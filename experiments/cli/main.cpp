@@ -368,17 +368,10 @@ Command add_phantom(CLI::App& app) {
       ->check(whole_range(0, 2000000000));
   cmd->add_option("--out", s->out, "output folder (written atomically)")->required();
   cmd->add_option("--id", spec.id, "case id (default phantom-SEED; a cohort appends -P001..)");
-  auto named = [&](const char* flag, std::optional<double>& v, const char* what, double lo, double hi, const char* unit) {
-    cmd->add_option_function<double>(flag, [&v](double x) { v = x; }, what)->check(finite_range(lo, hi, unit));
-  };
-  named("--mt-cobb", spec.mt_cobb_deg, "main thoracic Cobb angle of the truth (MT_Cobb_deg)", 5.0, 90.0, "deg");
-  named("--tll-cobb", spec.tll_cobb_deg, "thoracolumbar/lumbar Cobb angle (TLL_Cobb_deg)", 5.0, 90.0, "deg");
-  named("--kyphosis", spec.kyphosis_deg, "T1-T12 kyphosis (TK_deg)", 0.0, 80.0, "deg");
-  named("--lordosis", spec.lordosis_deg, "L1-L5 lordosis (LL_deg)", 0.0, 90.0, "deg");
-  named("--avt-thorax", spec.avt_thorax_mm, "thoracic apical translation (AVT_thorax_mm)", 0.0, 120.0, "mm");
-  named("--avt-lumbar", spec.avt_lumbar_mm, "lumbar apical translation (AVT_lumbar_mm)", 0.0, 120.0, "mm");
-  named("--plr", spec.plr_deg, "pelvic lateral rotation (PLR_deg)", 0.0, 15.0, "deg");
-  named("--apical-rotation-ratio", spec.apical_rotation_ratio, "apical axial rotation per degree of Cobb", 0.0, 1.0, "");
+  for (const torsomorph::PhantomNamedValue& n : torsomorph::phantom_named_values()) {
+    std::optional<double>& v = spec.*n.field;
+    cmd->add_option_function<double>(n.flag, [&v](double x) { v = x; }, n.what)->check(finite_range(n.lo, n.hi, n.unit));
+  }
   cmd->add_option_function<std::string>("--convex", [&spec](const std::string& c) { spec.convex = c; },
                                         "convex side of the thoracic (or single) curve")
       ->check(CLI::IsMember({"right", "left"}));

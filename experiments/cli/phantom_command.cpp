@@ -21,10 +21,18 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 
+std::string patient_folder(int i) {
+  char b[16];
+  std::snprintf(b, sizeof b, "P%03d", i + 1);
+  return b;
+}
+
+}  // namespace
+
 // case.json, truth/metrics.json, truth/phantom.json and truth/model.pvd (bones.vtp,
 // tissue.vtu, skin, cartilage) and view.py into `out`, under `prefix`: the study makes the
 // phantom, the command writes it, as a fit's result folder is written beside the fit.
-void write_phantom(const Phantom& p, const OutputDir& out, const std::string& prefix = "") {
+void write_phantom(const Phantom& p, const OutputDir& out, const std::string& prefix) {
   out.write(prefix + "case.json", p.case_json.dump(2) + "\n");
   json truth;
   truth["format"] = kTruthFormat;
@@ -44,14 +52,6 @@ void write_phantom(const Phantom& p, const OutputDir& out, const std::string& pr
   out.write(prefix + kTruthFolder + "/view.py", view_script());
 }
 
-
-std::string patient_folder(int i) {
-  char b[16];
-  std::snprintf(b, sizeof b, "P%03d", i + 1);
-  return b;
-}
-
-}  // namespace
 
 int run_phantom_command(const PhantomOptions& o) {
   if (!is_printable_text(o.spec.id)) {

@@ -300,6 +300,20 @@ namespace {
 Phantom make_phantom_here(const PhantomSpec& spec, const ProgressCallback& progress);
 }  // namespace
 
+const std::vector<PhantomNamedValue>& phantom_named_values() {
+  static const std::vector<PhantomNamedValue> v = {
+      {"mt_cobb_deg", "--mt-cobb", "main thoracic Cobb angle of the truth (MT_Cobb_deg)", 5.0, 90.0, "deg", &PhantomSpec::mt_cobb_deg},
+      {"tll_cobb_deg", "--tll-cobb", "thoracolumbar/lumbar Cobb angle (TLL_Cobb_deg)", 5.0, 90.0, "deg", &PhantomSpec::tll_cobb_deg},
+      {"kyphosis_deg", "--kyphosis", "T1-T12 kyphosis (TK_deg)", 0.0, 80.0, "deg", &PhantomSpec::kyphosis_deg},
+      {"lordosis_deg", "--lordosis", "L1-L5 lordosis (LL_deg)", 0.0, 90.0, "deg", &PhantomSpec::lordosis_deg},
+      {"avt_thorax_mm", "--avt-thorax", "thoracic apical translation (AVT_thorax_mm)", 0.0, 120.0, "mm", &PhantomSpec::avt_thorax_mm},
+      {"avt_lumbar_mm", "--avt-lumbar", "lumbar apical translation (AVT_lumbar_mm)", 0.0, 120.0, "mm", &PhantomSpec::avt_lumbar_mm},
+      {"plr_deg", "--plr", "pelvic lateral rotation (PLR_deg)", 0.0, 15.0, "deg", &PhantomSpec::plr_deg},
+      {"apical_rotation_ratio", "--apical-rotation-ratio", "apical axial rotation per degree of Cobb", 0.0, 1.0, "", &PhantomSpec::apical_rotation_ratio},
+  };
+  return v;
+}
+
 Phantom make_phantom(const PhantomSpec& spec, const ProgressCallback& progress) {
   // One BLAS thread: the truth is the same to the last bit made alone, in a cohort, or on
   // a machine with another number of cores.
@@ -515,9 +529,15 @@ Phantom make_phantom_here(const PhantomSpec& spec, const ProgressCallback& progr
     if (progress) progress(m);
   };
   if (spec.convex && *spec.convex != "left" && *spec.convex != "right") throw std::invalid_argument("convex side must be left or right");
-  if (spec.apical_rotation_ratio && !(*spec.apical_rotation_ratio >= 0.0 && *spec.apical_rotation_ratio <= 1.0)) {
-    throw std::invalid_argument("apical rotation ratio must be in [0, 1]");
+  for (const PhantomNamedValue& n : phantom_named_values()) {
+    const std::optional<double>& v = spec.*n.field;
+    if (v && !(*v >= n.lo && *v <= n.hi)) {
+      std::ostringstream msg;
+      msg << n.key << " must be in [" << n.lo << ", " << n.hi << "]" << (*n.unit ? " " : "") << n.unit << ", got " << *v;
+      throw std::invalid_argument(msg.str());
+    }
   }
+  if (!(spec.noise_mm >= 0.0 && spec.noise_mm <= 10.0)) throw std::invalid_argument("noise_mm must be in [0, 10] mm");
   Random rnd(spec.seed * 0x9E3779B97F4A7C15ull + 0x5DEECE66Dull);
   Phantom p;
   p.spec = spec;

@@ -44,6 +44,18 @@ struct PhantomSpec {
   double noise_mm = 1.0;              ///< RMS distance error of every annotated point [mm]
 };
 
+/// A named spine value of a spec: its key (the Python keyword and PhantomSpec field), the
+/// command's flag, what it is, its range and unit. make_phantom refuses a value outside it.
+struct PhantomNamedValue {
+  const char* key;   ///< "mt_cobb_deg", ...
+  const char* flag;  ///< "--mt-cobb", ...
+  const char* what;
+  double lo, hi;
+  const char* unit;  ///< "deg", "mm" or ""
+  std::optional<double> PhantomSpec::*field;
+};
+const std::vector<PhantomNamedValue>& phantom_named_values();
+
 /// One designed curve of the truth's spine.
 struct PhantomCurve {
   std::string region;        ///< main_thoracic | thoracolumbar_lumbar
