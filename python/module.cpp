@@ -27,46 +27,115 @@
 #include "experiments/fit/fit.h"
 #include "experiments/fit/fit_params.h"
 #include "experiments/output/fit_output.h"
-#include "experiments/studies/reference.h"
-#include "experiments/studies/sweep.h"
+#include "experiments/output/provenance.h"
+#include "core/json_reader.h"
+#include "python/bindings.h"
 
-namespace py = pybind11;
-namespace fs = std::filesystem;
+namespace torsomorph::python {
 
-namespace torsomorph {
-namespace {
-
-// JSON text <-> Python objects through the standard json module (exact for every value a
-// case or parameter file can hold).
 py::object loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 py::object to_python(const nlohmann::json& j) { return loads(j.dump()); }
-std::string from_python(const py::handle& o) { return py::module_::import("json").attr("dumps")(o).cast<std::string>(); }
 
-// A case with the JSON it was read from (to_dict gives that back).
-struct PyCase {
-  CaseFile file;
-  std::string text;
-};
+std::string json_text(const py::handle& o, const std::string& file, const std::string& location) {
+  // NumPy scalars and arrays become numbers and lists; NaN and infinity are refused.
+  const py::cpp_function plain([](const py::handle& x) -> py::object {
+    if (py::hasattr(x, "tolist")) return x.attr("tolist")();
+    throw py::type_error("a " + std::string(py::str(py::type::of(x).attr("__name__"))) + " is not a JSON value");
+  });
+  try {
+    return py::module_::import("json").attr("dumps")(o, py::arg("allow_nan") = false, py::arg("default") = plain).cast<std::string>();
+  } catch (py::error_already_set& e) {
+    if (!e.matches(PyExc_ValueError) && !e.matches(PyExc_TypeError)) throw;
+    const std::string why = py::str(e.value());
+    throw InputError(file, location, "cannot be written as JSON: " + why + " (numbers must be finite)");
+  }
+}
+
+nlohmann::json to_json_value(const py::handle& o, const std::string& file, const std::string& location) {
+  return JsonReader(file).parse(json_text(o, file, location));
+}
+
+PyTemplate builtin_template(const TemplateParameters& parameters, bool soft_tissue) {
+  PyTemplate t;
+  try {
+    t.tpl = std::make_shared<const TorsoTemplate>(cached_template(parameters, soft_tissue, TemplateCacheOptions{}));
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    throw InputError("template", "", e.what());
+  }
+  t.sources = built_in_sources(*t.tpl, parameters.resolution);
+  const TemplateParameters standard{};
+  if (parameters.age_years != standard.age_years || parameters.stature_mm != standard.stature_mm ||
+      parameters.rib_cage_width_mm != standard.rib_cage_width_mm || parameters.kyphosis_deg != standard.kyphosis_deg ||
+      parameters.lordosis_deg != standard.lordosis_deg || parameters.vertebra_scale != standard.vertebra_scale ||
+      parameters.max_tet_volume_mm3 != standard.max_tet_volume_mm3) {
+    t.sources.template_description += ", anatomy of its parameters";
+  }
+  return t;
+}
+
+py::object table(const py::list& rows) {
+  try {
+    return py::module_::import("pandas").attr("DataFrame")(rows);
+  } catch (const py::error_already_set& e) {
+    if (!e.matches(PyExc_ImportError)) throw;
+    return rows;
+  }
+}
+
+py::dict metric_dict(const std::map<std::string, double>& values) {
+  py::dict d;
+  for (const auto& [k, v] : values) d[py::str(k)] = v;
+  return d;
+}
+
+py::list curves_list(const Metrics& metrics) {
+  py::list out;
+  for (const MetricCurve& c : metrics.curves) {
+    py::dict d;
+    d["upper_end"] = c.upper_end;
+    d["lower_end"] = c.lower_end;
+    d["apex"] = c.apex;
+    d["convex_side"] = c.convex_side;
+    d["cobb_deg"] = c.cobb_deg;
+    d["main_thoracic"] = c.main_thoracic;
+    d["thoracolumbar_lumbar"] = c.thoracolumbar_lumbar;
+    out.append(d);
+  }
+  return out;
+}
+
+std::vector<std::string> bone_names(const std::vector<TemplateBone>& bones) {
+  std::vector<std::string> n;
+  for (const TemplateBone& b : bones) n.push_back(b.name);
+  return n;
+}
+
+py::object bone_poses(const std::vector<TemplateBone>& bones) {
+  py::array_t<double> a({static_cast<py::ssize_t>(bones.size()), py::ssize_t{4}, py::ssize_t{4}});
+  auto m = a.mutable_unchecked<3>();
+  for (size_t b = 0; b < bones.size(); ++b) {
+    const Pose& X = bones[b].frame;
+    const py::ssize_t bi = static_cast<py::ssize_t>(b);
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        if (i < 3) m(bi, i, j) = j < 3 ? X.R(i, j) : X.t(i);
+        else m(bi, i, j) = j < 3 ? 0.0 : 1.0;
+      }
+    }
+  }
+  return a;
+}
+
+namespace {
+
+namespace fs = std::filesystem;
 
 PyCase read_py_case(const fs::path& path) {
   PyCase c{read_case(path), ""};
   c.text = read_input_file(path);  // read_case has checked it (a second read of a small file, for to_dict)
   return c;
-}
-
-// A template and where it came from (for the result folder's provenance).
-struct PyTemplate {
-  std::shared_ptr<const TorsoTemplate> tpl;
-  FitSources sources;
-};
-
-PyTemplate builtin_template(const std::string& resolution, bool soft_tissue) {
-  TemplateParameters tp;
-  tp.resolution = resolution;
-  PyTemplate t;
-  t.tpl = std::make_shared<const TorsoTemplate>(cached_template(tp, soft_tissue, TemplateCacheOptions{}));
-  t.sources = built_in_sources(*t.tpl, resolution);
-  return t;
 }
 
 struct PyFitResult {
@@ -83,30 +152,6 @@ py::array_t<Scalar> rows_view(const Eigen::Matrix<Scalar, Rows, Eigen::Dynamic>&
   py::array_t<Scalar> a({static_cast<py::ssize_t>(m.cols()), static_cast<py::ssize_t>(Rows)},
                         {static_cast<py::ssize_t>(Rows * sizeof(Scalar)), static_cast<py::ssize_t>(sizeof(Scalar))}, m.data(), owner);
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-  return a;
-}
-
-py::dict metric_dict(const std::map<std::string, double>& values) {
-  py::dict d;
-  for (const auto& [k, v] : values) d[py::str(k)] = v;
-  return d;
-}
-
-// Bone poses as an (n, 4, 4) array of homogeneous transforms, translations in mm.
-py::array_t<double> bone_poses(const FitResult& r) {
-  const std::vector<TemplateBone>& bones = r.moved.bones;
-  py::array_t<double> a({static_cast<py::ssize_t>(bones.size()), py::ssize_t{4}, py::ssize_t{4}});
-  auto m = a.mutable_unchecked<3>();
-  for (size_t b = 0; b < bones.size(); ++b) {
-    const Pose& X = bones[b].frame;
-    for (int i = 0; i < 4; ++i) {
-      for (int j = 0; j < 4; ++j) {
-        const py::ssize_t bi = static_cast<py::ssize_t>(b);
-        if (i < 3) m(bi, i, j) = j < 3 ? X.R(i, j) : X.t(i);
-        else m(bi, i, j) = j < 3 ? 0.0 : 1.0;
-      }
-    }
-  }
   return a;
 }
 
@@ -139,56 +184,23 @@ py::dict solver_dict(const FitResult& r) {
   return d;
 }
 
-// Rows as a pandas DataFrame when pandas is there, else as the list of dicts.
-py::object table(const py::list& rows) {
-  try {
-    return py::module_::import("pandas").attr("DataFrame")(rows);
-  } catch (const py::error_already_set&) {
-    return rows;
-  }
-}
-
-py::object run_py_sweep(const std::vector<fs::path>& files, const std::map<std::string, std::vector<double>>& grid, const FitParams* params,
-                        const PyTemplate* tpl, bool soft_tissue, const std::string& resolution, int jobs) {
-  std::vector<ReferencedCase> cases;
-  for (const fs::path& f : files) cases.push_back(read_referenced_case(f));
-  std::vector<SweepAxis> axes;
-  for (const auto& [key, values] : grid) axes.push_back({key, values});
-  std::vector<SweepRow> rows;
-  {
-    py::gil_scoped_release release;
-    const PyTemplate t = tpl ? *tpl : builtin_template(resolution, soft_tissue);
-    FitSettings s;
-    s.soft_tissue = soft_tissue;
-    rows = run_sweep(cases, *t.tpl, params ? *params : FitParams{}, axes, s, std::max(1, jobs));
-  }
-  py::list out;
-  for (const SweepRow& r : rows) {
-    py::dict d;
-    d["case"] = cases[static_cast<size_t>(r.case_index)].input.id;
-    for (size_t a = 0; a < axes.size(); ++a) d[py::str(axes[a].key)] = axes[a].values[static_cast<size_t>(r.point[a])];
-    d["converged"] = r.converged;
-    d["status"] = r.status;
-    d["iterations"] = r.iterations;
-    d["solve_s"] = r.solve_s;
-    d["rib_follow"] = r.rib_follow;
-    for (const auto& [name, value] : r.metrics.values) d[py::str(name)] = value;
-    for (const MetricComparison& c : r.comparison) d[py::str("error_" + c.name)] = c.error();
-    out.append(d);
-  }
-  return table(out);
-}
-
 }  // namespace
-}  // namespace torsomorph
+}  // namespace torsomorph::python
 
 using namespace torsomorph;
+using namespace torsomorph::python;
 
-PYBIND11_MODULE(torsomorph, m) {
-  m.doc() = "Personalized torso skeleton models of scoliosis patients from biplanar radiographs (docs/python.md).";
+PYBIND11_MODULE(_core, m) {
+  namespace fs = std::filesystem;
+  m.doc() =
+      "Personalized torso skeleton models of scoliosis patients from biplanar radiographs: cases, parameters, templates, "
+      "the fit, phantoms and studies, with NumPy arrays and dicts (docs/python.md).";
+  m.attr("__version__") = TORSOMORPH_VERSION;
 
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
-  py::register_exception<FileError>(m, "FileError", PyExc_OSError);
+  input_error.doc() = "Bad input: a ValueError with .file, .location (the JSON path, e.g. vertebrae.T7.frontal.endplate[1]) and .problem.";
+  static py::exception<FileError> file_error(m, "FileError", PyExc_OSError);
+  file_error.doc() = "A file or folder that could not be read or written: an OSError.";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -198,62 +210,82 @@ PYBIND11_MODULE(torsomorph, m) {
       err.attr("location") = e.location();
       err.attr("problem") = e.problem();
       PyErr_SetObject(input_error.ptr(), err.ptr());
+    } catch (const FileError& e) {
+      PyErr_SetString(file_error.ptr(), e.what());
     }
   });
 
   py::class_<PyCase>(m, "Case", "A patient case (docs/case-format.md).")
       .def_static("from_dict", [](const py::dict& d, const std::string& name) {
-            std::string text = from_python(d);
+            std::string text = json_text(d, name);
             CaseFile file = parse_case(text, name);
             return PyCase{std::move(file), std::move(text)};
           }, py::arg("d"), py::arg("name") = "<dict>",
           "The case of a dict in the case-file layout; errors raise InputError naming `name` and the JSON path.")
-      .def("to_dict", [](const PyCase& c) { return loads(c.text); },
-           "The case as a dict in the case-file layout.")
-      .def_property_readonly("id", [](const PyCase& c) { return c.file.id; })
-      .def_property_readonly("path", [](const PyCase& c) { return c.file.path; })
-      .def_property_readonly("levels", [](const PyCase& c) { return c.file.levels(); },
-                             "Annotated vertebra levels, superior to inferior.")
-      .def_property_readonly("measurements", [](const PyCase& c) { return metric_dict(c.file.measurements); })
+      .def("to_dict", [](const PyCase& c) { return loads(c.text); }, "The case as a dict in the case-file layout.")
+      .def_property_readonly("id", [](const PyCase& c) { return c.file.id; }, "The case's id.")
+      .def_property_readonly("path", [](const PyCase& c) { return c.file.path; }, "The file it was read from (or the name given to from_dict).")
+      .def_property_readonly("levels", [](const PyCase& c) { return c.file.levels(); }, "Annotated vertebra levels, superior to inferior.")
+      .def_property_readonly("measurements", [](const PyCase& c) { return metric_dict(c.file.measurements); },
+                             "The clinical measurements the case carries, by docs/metrics.md name.")
       .def("__repr__", [](const PyCase& c) { return "<torsomorph.Case " + c.file.id + ">"; });
 
-  m.def("read_case", &read_py_case, py::arg("path"),
-        "Reads and checks a case file; errors raise InputError with the file and the JSON path.");
+  m.def("read_case", &read_py_case, py::arg("path"), "Reads and checks a case file; errors raise InputError with the file and the JSON path.");
 
-  py::class_<FitParams>(m, "Params", "The fit's parameters (weights, targets, joints, materials, contact, solver).")
-      .def("to_dict", [](const FitParams& p) { return to_python(to_json(p)); }, "As a dict in the params-file layout.")
-      .def_static("from_dict", [](const py::dict& d, const std::string& name) {
-            return fit_params_from_json(nlohmann::json::parse(from_python(d)), name);
-          }, py::arg("d"), py::arg("name") = "<dict>",
-          "Parameters from a dict in the params-file layout over the defaults; errors raise InputError.")
-      .def_readwrite("joint_stiffness_scale", &FitParams::joint_stiffness_scale)
-      .def_readwrite("soft_tissue_youngs_modulus_Pa", &FitParams::soft_tissue_youngs_modulus);
+  bind_params(m);
 
-  m.def("default_params", [] { return FitParams{}; }, "The default fit parameters.");
-  m.def("read_params", &read_fit_params, py::arg("path"), "Reads a params file over the defaults.");
+  py::class_<PyTemplate>(m, "Template", "A torso template: bones, joints, landmarks and soft tissue (docs/template.md).")
+      .def_property_readonly("bone_names", [](const PyTemplate& t) { return bone_names(t.tpl->bones); }, "Bone names, in the order of bone_poses.")
+      .def_property_readonly("bone_poses", [](const PyTemplate& t) { return bone_poses(t.tpl->bones); },
+                             "(n, 4, 4) bone frames at rest, translations in mm.")
+      .def_property_readonly("num_tetrahedra", [](const PyTemplate& t) { return t.tpl->tissue.mesh.num_tets(); }, "Tetrahedra of the soft tissue (0 without).")
+      .def_property_readonly("num_tissue_nodes", [](const PyTemplate& t) { return static_cast<int>(t.tpl->tissue.mesh.nodes.cols()); },
+                             "Nodes of the soft tissue mesh (0 without).")
+      .def_property_readonly("soft_tissue", [](const PyTemplate& t) { return t.tpl->tissue.mesh.num_tets() > 0; }, "Whether it has soft tissue.")
+      .def_property_readonly("parameters", [](const PyTemplate& t) { return to_python(template_parameters_json(t.tpl->parameters)); },
+                             "The parameters the template was generated with (as template.json gives them).")
+      .def_property_readonly("description", [](const PyTemplate& t) { return t.sources.template_description; },
+                             "Where it came from (\"built-in default\", a folder), as a result folder's provenance gives it.")
+      .def("__repr__", [](const PyTemplate& t) { return "<torsomorph.Template " + t.sources.template_description + ">"; });
 
-  py::class_<PyTemplate>(m, "Template", "A torso template: bones, joints, landmarks and soft tissue.")
-      .def_property_readonly("bone_names", [](const PyTemplate& t) {
-        std::vector<std::string> n;
-        for (const TemplateBone& b : t.tpl->bones) n.push_back(b.name);
-        return n;
-      })
-      .def_property_readonly("num_tetrahedra", [](const PyTemplate& t) { return t.tpl->tissue.mesh.num_tets(); });
-
-  m.def("template", [](const std::string& resolution, bool soft_tissue) {
+  const TemplateParameters standard{};
+  m.def("template", [](const std::string& resolution, bool soft_tissue, double age_years, double stature_mm, double rib_cage_width_mm,
+                       double kyphosis_deg, double lordosis_deg, double vertebra_scale, double max_tet_volume_mm3) {
+          TemplateParameters tp;
+          tp.resolution = resolution;
+          tp.age_years = age_years;
+          tp.stature_mm = stature_mm;
+          tp.rib_cage_width_mm = rib_cage_width_mm;
+          tp.kyphosis_deg = kyphosis_deg;
+          tp.lordosis_deg = lordosis_deg;
+          tp.vertebra_scale = vertebra_scale;
+          tp.max_tet_volume_mm3 = max_tet_volume_mm3;
           py::gil_scoped_release release;
-          return builtin_template(resolution, soft_tissue);
-        }, py::arg("resolution") = "default", py::arg("soft_tissue") = true,
-        "The built-in template at a resolution (coarse, default, fine), from the on-disk cache when it is there.");
+          return builtin_template(tp, soft_tissue);
+        }, py::arg("resolution") = standard.resolution, py::arg("soft_tissue") = true, py::kw_only(), py::arg("age_years") = standard.age_years,
+        py::arg("stature_mm") = standard.stature_mm, py::arg("rib_cage_width_mm") = standard.rib_cage_width_mm,
+        py::arg("kyphosis_deg") = standard.kyphosis_deg, py::arg("lordosis_deg") = standard.lordosis_deg,
+        py::arg("vertebra_scale") = standard.vertebra_scale, py::arg("max_tet_volume_mm3") = standard.max_tet_volume_mm3,
+        "The built-in template (`torsomorph template`) at a resolution (coarse, default, fine), with or without soft tissue, "
+        "for an anatomy: age_years [8, 25], stature_mm [1100, 1900], rib_cage_width_mm [160, 340] (outer width at rib 6), "
+        "kyphosis_deg [10, 70] (T1-T12), lordosis_deg [10, 75] (L1-L5), vertebra_scale [0.8, 1.2], max_tet_volume_mm3 (0: "
+        "the resolution's bound). From the on-disk cache when it is there, else generated (seconds to a minute) without "
+        "holding the GIL; values out of range raise InputError.");
   m.def("read_template", [](const fs::path& dir) {
           PyTemplate t;
-          t.tpl = std::make_shared<const TorsoTemplate>(read_template(dir));
+          {
+            py::gil_scoped_release release;
+            t.tpl = std::make_shared<const TorsoTemplate>(read_template(dir));
+          }
           t.sources.template_description = fs::absolute(dir).string();
+          t.sources.template_digest = template_digest(*t.tpl);
           return t;
-        }, py::arg("dir"), "Reads a template folder (docs/template.md, Files).");
+        }, py::arg("dir"), "Reads a template folder (docs/template.md, Files); errors raise InputError.");
 
-  py::class_<PyFitResult>(m, "FitResult", "A fit: the model's metrics, bone poses, solver report and timing.")
-      .def_property_readonly("converged", [](const PyFitResult& f) { return f.r->converged(); })
+  py::class_<PyFitResult>(m, "FitResult", "A fit: the model's metrics, bone poses, tissue, solver report and timing.")
+      .def_property_readonly("converged", [](const PyFitResult& f) { return f.r->converged(); },
+                             "Whether the solver reached its tolerances (else the metrics are of the last iterate).")
+      .def_property_readonly("case_id", [](const PyFitResult& f) { return f.r->input.id; }, "The fitted case's id.")
       .def_property_readonly("metrics", [](const PyFitResult& f) { return metric_dict(f.r->metrics.values); },
                              "The fitted model's metrics by their docs/metrics.md names.")
       .def_property_readonly("comparison", [](const PyFitResult& f) {
@@ -261,14 +293,12 @@ PYBIND11_MODULE(torsomorph, m) {
         for (const MetricComparison& c : f.r->comparison) e[c.name] = c.error();
         return metric_dict(e);
       }, "Model minus the case's measurement, by metric name.")
-      .def_property_readonly("bone_names", [](const PyFitResult& f) {
-        std::vector<std::string> n;
-        for (const TemplateBone& b : f.r->moved.bones) n.push_back(b.name);
-        return n;
-      })
-      .def_property_readonly("bone_poses", [](const PyFitResult& f) { return bone_poses(*f.r); },
+      .def_property_readonly("bone_names", [](const PyFitResult& f) { return bone_names(f.r->moved.bones); }, "Bone names, in the order of bone_poses.")
+      .def_property_readonly("bone_poses", [](const PyFitResult& f) { return bone_poses(f.r->moved.bones); },
                              "(n, 4, 4) bone frames in the case frame, translations in mm, in bone_names order.")
-      .def_property_readonly("solver", [](const PyFitResult& f) { return solver_dict(*f.r); })
+      .def_property_readonly("solver", [](const PyFitResult& f) { return solver_dict(*f.r); },
+                             "converged, status, iterations, factorizations, energies [J] and history (NumPy arrays energy_J, "
+                             "gradient_norm, step, decrement_J, one entry per iteration).")
       .def_property_readonly("timing", [](const PyFitResult& f) {
         py::dict d;
         d["template_s"] = f.sources.template_s;
@@ -279,21 +309,8 @@ PYBIND11_MODULE(torsomorph, m) {
         d["metrics_s"] = f.r->metrics_s;
         return d;
       }, "Seconds per stage (the `timing` of metrics.json but the output).")
-      .def_property_readonly("curves", [](const PyFitResult& f) {
-        py::list out;
-        for (const MetricCurve& c : f.r->metrics.curves) {
-          py::dict d;
-          d["upper_end"] = c.upper_end;
-          d["lower_end"] = c.lower_end;
-          d["apex"] = c.apex;
-          d["convex_side"] = c.convex_side;
-          d["cobb_deg"] = c.cobb_deg;
-          d["main_thoracic"] = c.main_thoracic;
-          d["thoracolumbar_lumbar"] = c.thoracolumbar_lumbar;
-          out.append(d);
-        }
-        return out;
-      }, "The fitted model's curves: ends, apex, convex side, Cobb angle.")
+      .def_property_readonly("curves", [](const PyFitResult& f) { return curves_list(f.r->metrics); },
+                             "The fitted model's curves: ends, apex, convex side, Cobb angle.")
       .def_property_readonly("tissue_points", [](const py::object& self) {
         const PyFitResult& f = self.cast<const PyFitResult&>();
         return rows_view<double, 3>(f.tissue_mm, self);
@@ -302,37 +319,30 @@ PYBIND11_MODULE(torsomorph, m) {
         const PyFitResult& f = self.cast<const PyFitResult&>();
         if (f.tissue_mm.cols() == 0) return py::array_t<int>(std::vector<py::ssize_t>{0, 4});
         return rows_view<int, 4>(f.r->model->template_data().tissue.mesh.tets, self);
-      }, "(m, 4) node indices of the tissue's tetrahedra into tissue_points, read-only, no copy.")
-      .def("write", [](const PyFitResult& f, const fs::path& out) {
-            OutputOptions o;
-            o.command = "fit";
-            o.inputs = {f.r->input.path};
-            o.alternative_suffixes = {kNotConvergedSuffix};
-            o.derived_files = {"front.png", "side.png"};
-            OutputDir dir(out, o);
-            return write_fit_result(*f.r, f.sources, dir);
-          }, py::arg("out_dir"), "Writes the result folder of `torsomorph fit`; returns the folder written.");
+      }, "(m, 4) node indices of the tissue's tetrahedra into tissue_points, read-only, no copy; (0, 4) without tissue.")
+      .def("write", [](const PyFitResult& f, const fs::path& out) { return write_fit_result_into(*f.r, f.sources, out, f.r->input.path); },
+           py::arg("out_dir"), "Writes the result folder of `torsomorph fit` atomically; returns the folder written.")
+      .def("__repr__", [](const PyFitResult& f) { return "<torsomorph.FitResult " + f.r->input.id + ": " + f.r->status() + ">"; });
 
-  m.def("fit", [](const PyCase& c, const FitParams* params, const PyTemplate* tpl, bool soft_tissue, const std::string& resolution,
+  m.def("fit", [](const PyCase& c, const PyParams* params, const PyTemplate* tpl, bool soft_tissue, const std::string& resolution,
                   bool warm_start) {
+          const FitParams p = params_or_default(params);
           py::gil_scoped_release release;
-          const PyTemplate t = tpl ? *tpl : builtin_template(resolution, soft_tissue);
+          TemplateParameters tp;
+          tp.resolution = resolution;
+          const PyTemplate t = tpl ? *tpl : builtin_template(tp, soft_tissue);
           FitSettings s;
           s.soft_tissue = soft_tissue;
           s.warm_start = warm_start;
           PyFitResult out;
-          out.r = std::make_shared<const FitResult>(fit(c.file, *t.tpl, params ? *params : FitParams{}, s));
+          out.r = std::make_shared<const FitResult>(fit(c.file, *t.tpl, p, s));
           out.sources = t.sources;
           if (const EmbeddedTissue* tissue = out.r->model->tissue()) out.tissue_mm = kMillimetresPerMetre * tissue->node_positions(out.r->solution);
           return out;
         }, py::arg("case"), py::arg("params") = nullptr, py::arg("template") = nullptr, py::arg("soft_tissue") = true,
         py::arg("resolution") = "default", py::arg("warm_start") = true,
-        "Fits the template to the case (the solve of `torsomorph fit`), without holding the GIL.");
+        "Fits the template (the built-in one of `resolution` when None) to the case, with soft tissue or bones and joints "
+        "alone: the solve of `torsomorph fit`, without holding the GIL.");
 
-  m.def("sweep", &run_py_sweep, py::arg("cases"), py::arg("grid"), py::arg("params") = nullptr, py::arg("template") = nullptr,
-        py::arg("soft_tissue") = true, py::arg("resolution") = "default", py::arg("jobs") = 1,
-        "Fits every case file at every point of the grid {params key: values} (the study of `torsomorph sweep`), `jobs` "
-        "fits at a time without holding the GIL. One row per case and point: the case id, the keys' values, converged, "
-        "status, iterations, solve_s, rib_follow, every metric and error_<metric> against the case's truth or "
-        "measurements; a pandas DataFrame when pandas is installed, else a list of dicts.");
+  bind_studies(m);
 }

@@ -89,9 +89,12 @@ if(TARGET torsomorph_python)
   if(torsomorph_pytest_missing)
     message(STATUS "torsomorph: pytest or numpy missing for ${PYTHON_EXECUTABLE} (Debian: python3-pytest, python3-numpy): the Python tests are not run")
   else()
-    add_test(NAME Python.Module
-             COMMAND "${PYTHON_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${PROJECT_SOURCE_DIR}/tests/python")
-    set_tests_properties(Python.Module PROPERTIES TIMEOUT 600
-                         ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TORSOMORPH_COMMAND=$<TARGET_FILE:torsomorph>")
+    # One test per file, so that the suite runs them side by side.
+    foreach(file torsomorph params studies stubs examples install)
+      add_test(NAME Python.${file}
+               COMMAND "${PYTHON_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${PROJECT_SOURCE_DIR}/tests/python/test_${file}.py")
+      set_tests_properties(Python.${file} PROPERTIES TIMEOUT 600
+                           ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TORSOMORPH_COMMAND=$<TARGET_FILE:torsomorph>;TORSOMORPH_BUILD_DIR=${PROJECT_BINARY_DIR}")
+    endforeach()
   endif()
 endif()

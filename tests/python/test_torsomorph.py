@@ -47,7 +47,7 @@ def test_params_round_trip_and_refuse_unknown_keys():
     p = torsomorph.default_params()
     d = p.to_dict()
     assert torsomorph.Params.from_dict(d).to_dict() == d
-    p.joint_stiffness_scale = 2.0
+    p.joints.stiffness_scale = 2.0
     assert p.to_dict()["joints"]["stiffness_scale"] == 2.0
     with pytest.raises(torsomorph.InputError) as e:
         torsomorph.Params.from_dict({"joints": {"stifness_scale": 2.0}}, name="p.json")
@@ -121,9 +121,38 @@ def test_sweep_gives_a_row_per_case_and_point_equal_to_single_fits(coarse):
     assert all(r["converged"] for r in rows)
     assert rows[0]["MT_Cobb_deg"] != rows[1]["MT_Cobb_deg"]
     p = torsomorph.default_params()
-    p.joint_stiffness_scale = 2.0
+    p.joints.stiffness_scale = 2.0
     single = torsomorph.fit(torsomorph.read_case(cases[0]), params=p, template=coarse, soft_tissue=False)
     assert math.isclose(single.metrics["MT_Cobb_deg"], rows[1]["MT_Cobb_deg"], rel_tol=1e-9)
     assert "error_MT_Cobb_deg" in rows[0]  # against the case's measurements
     with pytest.raises(torsomorph.InputError):
         torsomorph.sweep(cases, {"joints.no_such_key": [1.0]}, template=coarse, soft_tissue=False)
+
+
+def test_a_template_of_another_anatomy_and_its_refusals():
+    small = torsomorph.template("coarse", soft_tissue=False, stature_mm=1450.0, kyphosis_deg=30.0)
+    standard = torsomorph.template("coarse", soft_tissue=False)
+    assert small.parameters["stature_mm"] == 1450.0 and small.parameters["kyphosis_deg"] == 30.0
+    assert standard.parameters["stature_mm"] == 1600.0 and not small.soft_tissue
+
+    def spine_length(t):
+        p = t.bone_poses
+        return np.linalg.norm(p[t.bone_names.index("T1"), :3, 3] - p[t.bone_names.index("L5"), :3, 3])
+
+    assert 0.85 < spine_length(small) / spine_length(standard) < 0.95  # about 1450 / 1600
+    with pytest.raises(torsomorph.InputError) as e:
+        torsomorph.template("coarse", age_years=40.0)
+    assert "age_years" in e.value.problem
+    with pytest.raises(torsomorph.InputError):
+        torsomorph.template("medium")
+
+
+def test_a_template_folder_is_read_and_fitted(tmp_path):
+    folder = tmp_path / "template"
+    subprocess.run([COMMAND, "template", "--resolution", "coarse", "--quiet", "--out", str(folder)], check=True)
+    tpl = torsomorph.read_template(folder)
+    assert tpl.soft_tissue and tpl.num_tetrahedra > 0 and str(folder) in tpl.description
+    r = torsomorph.fit(torsomorph.read_case(EXAMPLES / "rt_ll.json"), template=tpl)
+    assert r.converged and r.tetrahedra.shape == (tpl.num_tetrahedra, 4)
+    with pytest.raises(torsomorph.InputError):
+        torsomorph.read_template(tmp_path / "no-such-template")
