@@ -54,13 +54,20 @@ def test_params_round_trip_and_refuse_unknown_keys():
     assert e.value.file == "p.json"
 
 
-def test_fit_gives_the_commands_metrics(coarse, tmp_path):
-    case = torsomorph.read_case(EXAMPLES / "rt_ll.json")
-    r = torsomorph.fit(case, template=coarse, soft_tissue=False)
+@pytest.fixture(scope="module")
+def coarse_tissue():
+    return torsomorph.template(resolution="coarse", soft_tissue=True)
+
+
+@pytest.mark.parametrize("example, tissue", [("rt_ll", False), ("thoracic_partial", False), ("frontal_only", False),
+                                             ("table4", False), ("rt_ll", True)])
+def test_fit_gives_the_commands_metrics(coarse, coarse_tissue, tmp_path, example, tissue):
+    case = torsomorph.read_case(EXAMPLES / (example + ".json"))
+    r = torsomorph.fit(case, template=coarse_tissue if tissue else coarse, soft_tissue=tissue)
     assert r.converged
     out = tmp_path / "cli"
-    subprocess.run([COMMAND, "fit", str(EXAMPLES / "rt_ll.json"), "--resolution", "coarse", "--no-soft-tissue", "--quiet",
-                    "--out", str(out)], check=True)
+    subprocess.run([COMMAND, "fit", str(EXAMPLES / (example + ".json")), "--resolution", "coarse", "--quiet", "--out", str(out)] +
+                   ([] if tissue else ["--no-soft-tissue"]), check=True)
     cli = json.loads((out / "metrics.json").read_text())
     assert set(r.metrics) == set(cli["metrics"])
     for name, value in cli["metrics"].items():
