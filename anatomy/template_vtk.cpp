@@ -1,5 +1,7 @@
 #include "anatomy/template_vtk.h"
 
+#include "anatomy/surface_embedding.h"
+
 #include <algorithm>
 #include <array>
 #include <limits>
@@ -214,6 +216,18 @@ TetGrid tissue_grid(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm,
 
 namespace {
 
+// Cell data cartilage_id and cartilage_name (the template region of each face) and field data cartilage_names.
+void name_cartilage_faces(PolyData& d, const std::vector<int>& id, std::vector<std::string> name, std::vector<std::string> names) {
+  d.cell_data.push_back(DataField::scalar("cartilage_id", ids(id), true));
+  d.cell_strings.push_back({"cartilage_name", std::move(name)});
+  d.field_data.strings.push_back(names_of("cartilage_names", std::move(names)));
+  describe_arrays(d.field_data, {
+      {"cartilage_id", "index", "the cartilage region of the face: index into cartilage_names (-1: none)"},
+      {"cartilage_name", "name", "the template cartilage region (rib and side) the face belongs to"},
+      {"cartilage_names", "name", "cartilage region names indexed by cartilage_id"},
+  });
+}
+
 PolyData surface_from_faces(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::vector<Face>& faces,
                             TissueSurface which, const std::string& frame) {
   const TetMesh& m = rest.tissue.mesh;
@@ -321,31 +335,78 @@ PolyData surface_from_faces(const TorsoTemplate& rest, const Eigen::Matrix3Xd& n
       id.push_back(best);
       name.push_back(best >= 0 ? names[static_cast<size_t>(best)] : "cartilage");
     }
-    d.cell_data.push_back(DataField::scalar("cartilage_id", ids(id), true));
-    d.cell_strings.push_back({"cartilage_name", name});
-    d.field_data.strings.push_back(names_of("cartilage_names", names));
-    describe_arrays(d.field_data, {
-        {"cartilage_id", "index", "the cartilage region of the face: index into cartilage_names (-1: none)"},
-        {"cartilage_name", "name", "the template cartilage region the face bounds (rib and side)"},
-        {"cartilage_names", "name", "cartilage region names indexed by cartilage_id"},
-    });
+    name_cartilage_faces(d, id, name, names);
   }
   return d;
 }
 
 }  // namespace
 
-PolyData tissue_surface(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, TissueSurface which,
-                        const std::string& frame) {
+namespace {
+
+// A template surface carried by the tissue and the bones (surface_embedding.h).
+PolyData carried_surface(const TorsoTemplate& rest, const TriangleMesh& surface, const Eigen::Matrix3Xd& nodes_mm,
+                         const std::vector<Pose>& bone_poses_mm, const std::string& frame) {
+  PolyData d;
+  d.points = carried_vertices(embed_in_tissue(rest, surface.vertices), rest, nodes_mm, bone_poses_mm);
+  d.triangles = surface.triangles;
+  describe_frame(d.field_data, frame);
+  add_motion(d, surface.vertices);
+  return d;
+}
+
+// The cartilage bars of the template (its regions' surfaces), one after the other, each
+// face with the index and name of its region.
+PolyData carried_cartilage(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::vector<Pose>& bone_poses_mm,
+                           const std::string& frame) {
+  const std::vector<TissueRegion>& regions = rest.tissue.regions;
+  int nv = 0, nt = 0;
+  for (const TissueRegion& r : regions) {
+    nv += r.surface.num_vertices();
+    nt += r.surface.num_triangles();
+  }
+  TriangleMesh all;
+  all.vertices.resize(3, nv);
+  all.triangles.resize(3, nt);
+  std::vector<int> id;
+  std::vector<std::string> name, names;
+  int v0 = 0, t0 = 0;
+  for (size_t r = 0; r < regions.size(); ++r) {
+    const TriangleMesh& m = regions[r].surface;
+    all.vertices.middleCols(v0, m.num_vertices()) = m.vertices;
+    all.triangles.middleCols(t0, m.num_triangles()) = m.triangles.array() + v0;
+    for (int t = 0; t < m.num_triangles(); ++t) {
+      id.push_back(static_cast<int>(r));
+      name.push_back(regions[r].name);
+    }
+    names.push_back(regions[r].name);
+    v0 += m.num_vertices();
+    t0 += m.num_triangles();
+  }
+  PolyData d = carried_surface(rest, all, nodes_mm, bone_poses_mm, frame);
+  name_cartilage_faces(d, id, name, names);
+  return d;
+}
+
+void check_sizes(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::vector<Pose>& bone_poses_mm) {
   if (nodes_mm.cols() != rest.tissue.mesh.num_nodes()) throw std::invalid_argument("tissue_surface: one position per tissue node is needed");
+  if (bone_poses_mm.size() != rest.bones.size()) throw std::invalid_argument("tissue_surface: one pose per bone is needed");
+}
+
+}  // namespace
+
+PolyData tissue_surface(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::vector<Pose>& bone_poses_mm,
+                        TissueSurface which, const std::string& frame) {
+  check_sizes(rest, nodes_mm, bone_poses_mm);
+  if (which == TissueSurface::skin && rest.tissue.skin.num_triangles() > 0) return carried_surface(rest, rest.tissue.skin, nodes_mm, bone_poses_mm, frame);
+  if (which == TissueSurface::cartilage && !rest.tissue.regions.empty()) return carried_cartilage(rest, nodes_mm, bone_poses_mm, frame);
   return surface_from_faces(rest, nodes_mm, sorted_faces(rest.tissue.mesh), which, frame);
 }
 
-std::pair<PolyData, PolyData> tissue_surfaces(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::string& frame) {
-  if (nodes_mm.cols() != rest.tissue.mesh.num_nodes()) throw std::invalid_argument("tissue_surfaces: one position per tissue node is needed");
-  const std::vector<Face> faces = sorted_faces(rest.tissue.mesh);
-  return {surface_from_faces(rest, nodes_mm, faces, TissueSurface::skin, frame),
-          surface_from_faces(rest, nodes_mm, faces, TissueSurface::cartilage, frame)};
+std::pair<PolyData, PolyData> tissue_surfaces(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::vector<Pose>& bone_poses_mm,
+                                              const std::string& frame) {
+  return {tissue_surface(rest, nodes_mm, bone_poses_mm, TissueSurface::skin, frame),
+          tissue_surface(rest, nodes_mm, bone_poses_mm, TissueSurface::cartilage, frame)};
 }
 
 PolyData landmarks_polydata(const std::vector<NamedPoint>& points, const std::string& frame) {

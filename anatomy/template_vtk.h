@@ -49,17 +49,21 @@ PolyData bones_polydata(const TorsoTemplate& rest, const std::vector<Pose>& pose
 /// bone_names, region_names.
 TetGrid tissue_grid(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::string& frame);
 
-/// A surface of the tissue mesh, taken from its faces so that it moves with the nodes:
-/// the skin (the outer boundary; the bones' cores, closed surfaces inside it, left out) or the costal
-/// cartilage (the boundary of the cartilage tetrahedra), outward. Point data
-/// displacement_mm, rest_position_mm; cartilage also cell data cartilage_id and
-/// cartilage_name (the template region it lies in) with field data cartilage_names.
+/// A surface of the template carried by the tissue nodes at `nodes_mm` (the mesh's node
+/// order) and the bones at `bone_poses_mm` (X_WB per bone, mm): the template's skin, or its
+/// costal cartilage bars (the regions' surfaces), each vertex embedded at rest in the
+/// tetrahedron or bone that holds it (surface_embedding.h), so that the smooth template
+/// surface deforms with the tissue. A template without a skin surface or cartilage regions
+/// gets the faces of the mesh instead: its outer boundary (the bones' cores left out) or the
+/// boundary of the cartilage tetrahedra. Point data displacement_mm, rest_position_mm;
+/// cartilage also cell data cartilage_id and cartilage_name with field data cartilage_names.
 enum class TissueSurface { skin, cartilage };
-PolyData tissue_surface(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, TissueSurface which,
-                        const std::string& frame);
+PolyData tissue_surface(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::vector<Pose>& bone_poses_mm,
+                        TissueSurface which, const std::string& frame);
 
-/// Both surfaces at once (one pass over the mesh's faces): skin, cartilage.
-std::pair<PolyData, PolyData> tissue_surfaces(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::string& frame);
+/// Both surfaces: skin, cartilage.
+std::pair<PolyData, PolyData> tissue_surfaces(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::vector<Pose>& bone_poses_mm,
+                                              const std::string& frame);
 
 /// A named point: an anatomical landmark, an annotated centre, a target.
 struct NamedPoint {

@@ -21,7 +21,7 @@ torsomorph_test(meshing_tests
   DEPS torsomorph::meshing)
 torsomorph_test(anatomy_tests
   SOURCES anatomy/literature_test.cpp anatomy/template_binary_test.cpp anatomy/template_cache_test.cpp anatomy/template_generator_test.cpp anatomy/template_io_test.cpp
-          anatomy/template_measures_test.cpp anatomy/rib_shape_test.cpp anatomy/template_vtk_test.cpp anatomy/torso_template_test.cpp
+          anatomy/template_measures_test.cpp anatomy/rib_shape_test.cpp anatomy/surface_embedding_test.cpp anatomy/template_vtk_test.cpp anatomy/torso_template_test.cpp
   DEPS torsomorph::anatomy)
 torsomorph_test(fixtures_tests
   SOURCES experiments/fixtures/soft_block_test.cpp experiments/fixtures/spine_chain_test.cpp

@@ -179,7 +179,7 @@ PolyData joints_polydata(const TorsoModel& model, const Configuration& q, const 
 TissueSurfaces deformed_tissue_surfaces(const TorsoModel& model, const Configuration& q, const std::string& frame) {
   TissueSurfaces s;
   if (const EmbeddedTissue* tissue = model.tissue()) {
-    std::tie(s.skin, s.cartilage) = tissue_surfaces(model.template_data(), kMillimetresPerMetre * tissue->node_positions(q), frame);
+    std::tie(s.skin, s.cartilage) = tissue_surfaces(model.template_data(), kMillimetresPerMetre * tissue->node_positions(q), bone_poses_mm(model, q), frame);
   }
   return s;
 }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "anatomy/surface_embedding.h"
 #include "core/so3.h"
 #include "meshing/triangle_mesh.h"
 #include "tests/scratch.h"
@@ -15,22 +16,30 @@ namespace {
 // A rigid motion of the whole template [mm].
 Pose motion() { return {exp_so3(Eigen::Vector3d(0.1, -0.2, 0.3)), Eigen::Vector3d(5.0, -12.0, 40.0)}; }
 
+std::vector<Pose> moved_poses(const TorsoTemplate& t, const Pose& m) {
+  std::vector<Pose> poses;
+  for (const TemplateBone& b : t.bones) poses.push_back(m * b.frame);
+  return poses;
+}
+
 Eigen::Matrix3Xd moved_nodes(const TorsoTemplate& t, const Pose& m) {
   Eigen::Matrix3Xd x = t.tissue.mesh.nodes;
   for (Eigen::Index i = 0; i < x.cols(); ++i) x.col(i) = m.apply(x.col(i));
   return x;
 }
 
-TEST(TemplateVtk, TheSkinIsTheClosedOutwardBoundaryOfTheTissueAndMovesWithItsNodes) {
+TEST(TemplateVtk, TheSkinIsTheTemplatesClosedOutwardSkinAndMovesWithTheTissue) {
   const TorsoTemplate& t = test::coarse_template();
-  const PolyData rest = tissue_surface(t, t.tissue.mesh.nodes, TissueSurface::skin, kTemplateFrame);
+  const PolyData rest = tissue_surface(t, t.tissue.mesh.nodes, rest_poses(t), TissueSurface::skin, kTemplateFrame);
   const TriangleMesh skin{rest.points, rest.triangles};
   ASSERT_GT(skin.num_triangles(), 100);
+  EXPECT_EQ(skin.triangles, t.tissue.skin.triangles);
+  EXPECT_LT((skin.vertices - t.tissue.skin.vertices).cwiseAbs().maxCoeff(), 1e-9) << "carried to itself at rest";
   EXPECT_TRUE(check_closed_manifold(skin).ok()) << check_closed_manifold(skin).problem;
   // Outward, and enclosing what the template's own skin encloses.
   EXPECT_NEAR(signed_volume(skin) / signed_volume(t.tissue.skin), 1.0, 0.05);
   const Pose m = motion();
-  const PolyData moved = tissue_surface(t, moved_nodes(t, m), TissueSurface::skin, kTemplateFrame);
+  const PolyData moved = tissue_surface(t, moved_nodes(t, m), moved_poses(t, m), TissueSurface::skin, kTemplateFrame);
   ASSERT_EQ(moved.triangles, rest.triangles);
   const DataField* disp = moved.point_field("displacement_mm");
   const DataField* at_rest = moved.point_field("rest_position_mm");
@@ -44,9 +53,9 @@ TEST(TemplateVtk, TheSkinIsTheClosedOutwardBoundaryOfTheTissueAndMovesWithItsNod
   EXPECT_GT(disp->values.norm(), 1.0);
 }
 
-TEST(TemplateVtk, TheCartilageSurfaceIsClosedAndEachFaceNamedByTheRegionItBounds) {
+TEST(TemplateVtk, TheCartilageSurfaceIsTheTemplatesBarsEachFaceNamedByItsRegion) {
   const TorsoTemplate& t = test::coarse_template();
-  const PolyData c = tissue_surface(t, t.tissue.mesh.nodes, TissueSurface::cartilage, kTemplateFrame);
+  const PolyData c = tissue_surface(t, t.tissue.mesh.nodes, rest_poses(t), TissueSurface::cartilage, kTemplateFrame);
   ASSERT_GT(c.triangles.cols(), 50);
   const TriangleMesh m{c.points, c.triangles};
   EXPECT_GT(signed_volume(m), 0.0) << "outward";
@@ -63,10 +72,12 @@ TEST(TemplateVtk, TheCartilageSurfaceIsClosedAndEachFaceNamedByTheRegionItBounds
     ASSERT_GE(r, 0);
     EXPECT_EQ(name->values[static_cast<size_t>(f)], names->values[static_cast<size_t>(r)]);
     seen.insert(name->values[static_cast<size_t>(f)]);
-    // The face lies on or near the surface of the region it is named after.
-    const Eigen::Vector3d centre = (c.points.col(c.triangles(0, f)) + c.points.col(c.triangles(1, f)) + c.points.col(c.triangles(2, f))) / 3.0;
-    const double d = (t.tissue.regions[static_cast<size_t>(r)].surface.vertices.colwise() - centre).colwise().norm().minCoeff();
-    EXPECT_LT(d, 20.0) << name->values[static_cast<size_t>(f)];
+    // The face's corners are vertices of the region it is named after (at rest, where they are).
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d corner = c.points.col(c.triangles(k, f));
+      const double d = (t.tissue.regions[static_cast<size_t>(r)].surface.vertices.colwise() - corner).colwise().norm().minCoeff();
+      EXPECT_LT(d, 1e-9) << name->values[static_cast<size_t>(f)];
+    }
   }
   EXPECT_EQ(seen.size(), t.tissue.regions.size()) << "every cartilage has faces";
 }
@@ -77,8 +88,8 @@ TEST(TemplateVtk, EveryArrayHasAUnitAndAMeaningAndEveryIdItsName) {
   for (const TemplateBone& b : t.bones) poses.push_back(motion() * b.frame);
   const PolyData bones = bones_polydata(t, poses, "test frame");
   const TetGrid tissue = tissue_grid(t, moved_nodes(t, motion()), "test frame");
-  const PolyData skin = tissue_surface(t, t.tissue.mesh.nodes, TissueSurface::skin, "test frame");
-  const PolyData cartilage = tissue_surface(t, t.tissue.mesh.nodes, TissueSurface::cartilage, "test frame");
+  const PolyData skin = tissue_surface(t, t.tissue.mesh.nodes, rest_poses(t), TissueSurface::skin, "test frame");
+  const PolyData cartilage = tissue_surface(t, t.tissue.mesh.nodes, rest_poses(t), TissueSurface::cartilage, "test frame");
   const PolyData landmarks = landmarks_polydata(template_landmarks(t, "template"), "test frame");
   for (const PolyData* d : {&bones, &skin, &cartilage, &landmarks}) {
     EXPECT_TRUE(undescribed_arrays(*d).empty()) << undescribed_arrays(*d).front();

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "anatomy/surface_embedding.h"
 #include "experiments/case/case_file.h"
 #include "experiments/fit/fit.h"
 #include "meshing/vtk_io.h"
@@ -81,14 +82,15 @@ TEST(ModelOutput, JointsCarryTheirEnergyZeroAtRestAndPositiveWhenBent) {
   EXPECT_NE(std::find(kinds->values.begin(), kinds->values.end(), "costal_cartilage"), kinds->values.end());
 }
 
-// The skin where a configuration moves the tissue: at rest, the template mesh's own surface;
+// The skin where a configuration moves the tissue: at rest, the template's own skin;
 // moved 10 mm to the left with the whole torso, 10 mm to the left.
 TEST(ModelOutput, TheDeformedSkinIsWhereTheConfigurationPutsTheTissue) {
   const TorsoModel model(test::coarse_template());
   const TorsoTemplate& t = model.template_data();
   const TissueSurfaces s = deformed_tissue_surfaces(model, model.rest(), kCaseFrame);
-  const PolyData skin = tissue_surfaces(t, t.tissue.mesh.nodes, kCaseFrame).first;
-  ASSERT_GT(skin.points.cols(), 100);
+  const PolyData skin = tissue_surfaces(t, t.tissue.mesh.nodes, rest_poses(t), kCaseFrame).first;
+  ASSERT_GT(skin.points.cols(), 50);
+  EXPECT_LT((skin.points - t.tissue.skin.vertices).cwiseAbs().maxCoeff(), 1e-9);
   ASSERT_EQ(s.skin.points.cols(), skin.points.cols());
   EXPECT_LT((s.skin.points - skin.points).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_GT(s.cartilage.triangles.cols(), 0);
