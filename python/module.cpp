@@ -40,7 +40,7 @@ std::string json_text(const py::handle& o, const std::string& file, const std::s
   // NumPy scalars and arrays become numbers and lists; NaN and infinity are refused.
   const py::cpp_function plain([](const py::handle& x) -> py::object {
     if (py::hasattr(x, "tolist")) return x.attr("tolist")();
-    throw py::type_error("a " + std::string(py::str(py::type::of(x).attr("__name__"))) + " is not a JSON value");
+    throw py::type_error("a value of type " + std::string(py::str(py::type::of(x).attr("__name__"))) + " is not a JSON value");
   });
   try {
     return py::module_::import("json").attr("dumps")(o, py::arg("allow_nan") = false, py::arg("default") = plain).cast<std::string>();
@@ -320,7 +320,7 @@ PYBIND11_MODULE(_core, m) {
         if (f.tissue_mm.cols() == 0) return py::array_t<int>(std::vector<py::ssize_t>{0, 4});
         return rows_view<int, 4>(f.r->model->template_data().tissue.mesh.tets, self);
       }, "(m, 4) node indices of the tissue's tetrahedra into tissue_points, read-only, no copy; (0, 4) without tissue.")
-      .def("write", [](const PyFitResult& f, const fs::path& out) { return write_fit_result_into(*f.r, f.sources, out, f.r->input.path); },
+      .def("write", [](const PyFitResult& f, const fs::path& out) { return write_fit_result_into(*f.r, f.sources, out, f.r->input.path, "out_dir"); },
            py::arg("out_dir"), "Writes the result folder of `torsomorph fit` atomically; returns the folder written.")
       .def("__repr__", [](const PyFitResult& f) { return "<torsomorph.FitResult " + f.r->input.id + ": " + f.r->status() + ">"; });
 

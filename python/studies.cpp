@@ -6,7 +6,13 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
 #include <mutex>
+#include <thread>
 #include <optional>
 #include <stdexcept>
 
@@ -15,6 +21,7 @@
 #include "core/output_dir.h"
 #include "core/parallel.h"
 #include "experiments/cli/phantom_command.h"
+#include "experiments/cli/sweep_command.h"
 #include "experiments/studies/ablation.h"
 #include "experiments/studies/phantom.h"
 #include "experiments/studies/sweep.h"
@@ -25,6 +32,74 @@ namespace torsomorph::python {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Thrown by a study's observer once Python asked the study to stop.
+struct Interrupted : std::exception {
+  const char* what() const noexcept override { return "interrupted"; }
+};
+
+// Runs `work` on a thread of its own while this one checks every 0.1 s, with the GIL, for a
+// Python signal (Ctrl-C): its KeyboardInterrupt sets `stop` (a study's observer then ends it
+// at its next fit) and is raised once the work has returned. Without it a study that
+// releases the GIL could not be interrupted.
+void interruptible(std::atomic<bool>& stop, const std::function<void()>& work) {
+  std::mutex m;
+  std::condition_variable cv;
+  bool done = false;
+  std::exception_ptr error;
+  std::thread worker([&] {
+    try {
+      work();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(m);
+    done = true;
+    cv.notify_all();
+  });
+  bool interrupted = false;
+  for (;;) {
+    {
+      py::gil_scoped_release release;
+      std::unique_lock<std::mutex> lock(m);
+      if (cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return done; })) break;
+    }
+    if (!interrupted && PyErr_CheckSignals() != 0) {
+      interrupted = true;  // the exception stays set until the work has stopped
+      stop = true;
+    }
+  }
+  {
+    py::gil_scoped_release release;
+    worker.join();
+  }
+  if (interrupted) throw py::error_already_set();
+  if (PyErr_Occurred()) throw py::error_already_set();
+  if (error) std::rethrow_exception(error);
+}
+
+// An observer that ends the study once `stop` is set.
+FitObserver stopper(const std::atomic<bool>& stop) {
+  return [&stop](size_t, const FitResult&) {
+    if (stop) throw Interrupted();
+  };
+}
+
+// The grid as the command's --set KEY=v1,v2,... would give it, checked as the command checks
+// it (keys, empty or non-finite value lists, one parameter named twice).
+std::vector<SweepAxis> grid_axes(const std::map<std::string, std::vector<double>>& grid) {
+  std::vector<std::string> texts;
+  for (const auto& [key, values] : grid) {
+    std::string t = key + "=";
+    for (size_t i = 0; i < values.size(); ++i) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%s%.17g", i ? "," : "", values[i]);
+      t += b;
+    }
+    texts.push_back(t);
+  }
+  return parse_sweep_axes(texts);
+}
 
 struct PyPhantom {
   std::shared_ptr<const Phantom> p;
@@ -42,9 +117,10 @@ PyCase phantom_case(const Phantom& p) {
 std::vector<PyPhantom> make_phantoms(const PhantomSpec& spec, int count, int jobs) {
   std::vector<PyPhantom> out(static_cast<size_t>(count));
   std::vector<std::string> errors(static_cast<size_t>(count));
-  {
-    py::gil_scoped_release release;
+  std::atomic<bool> stop{false};
+  interruptible(stop, [&] {
     parallel_for_each(count, jobs, [&](int i) {
+      if (stop) throw Interrupted();
       PhantomSpec s = spec;
       s.seed = spec.seed + static_cast<std::uint64_t>(i);
       if (count > 1 && !spec.id.empty()) s.id = spec.id + "-" + std::to_string(i + 1);
@@ -54,7 +130,7 @@ std::vector<PyPhantom> make_phantoms(const PhantomSpec& spec, int count, int job
         errors[static_cast<size_t>(i)] = e.what();
       }
     });
-  }
+  });
   for (int i = 0; i < count; ++i) {
     if (!errors[static_cast<size_t>(i)].empty()) {
       throw InputError("phantom", "", "seed " + std::to_string(spec.seed + static_cast<std::uint64_t>(i)) + ": " + errors[static_cast<size_t>(i)]);
@@ -144,11 +220,11 @@ py::object run_py_ablation(const py::iterable& items, const PyParams* params, co
   if (with_contact) variants.push_back(AblationVariant::kSoftTissueContact);
   const FitParams p = params_or_default(params);
   std::vector<AblationRun> runs;
-  {
-    py::gil_scoped_release release;
+  std::atomic<bool> stop{false};
+  interruptible(stop, [&] {
     const PyTemplate t = study_template(tpl, resolution, true, "ablation");
-    runs = run_ablation(cases, *t.tpl, p, std::max(1, jobs), {}, variants);
-  }
+    runs = run_ablation(cases, *t.tpl, p, std::max(1, jobs), stopper(stop), variants);
+  });
   py::list out;
   for (const AblationRun& r : runs) {
     const ReferencedCase& c = cases[static_cast<size_t>(r.case_index)];
@@ -175,20 +251,26 @@ py::object run_py_ablation(const py::iterable& items, const PyParams* params, co
 }
 
 py::object run_py_sweep(const py::iterable& items, const std::map<std::string, std::vector<double>>& grid, const PyParams* params,
-                        const PyTemplate* tpl, bool soft_tissue, const std::string& resolution, int jobs) {
+                        const PyTemplate* tpl, bool soft_tissue, const std::string& resolution, int jobs, size_t max_fits) {
   const std::vector<ReferencedCase> cases = referenced_cases(items);
   if (cases.empty()) throw InputError("sweep", "cases", "no cases given");
-  std::vector<SweepAxis> axes;
-  for (const auto& [key, values] : grid) axes.push_back({key, values});
+  if (grid.empty()) throw InputError("sweep", "grid", "is empty: give {params key: [values]}");
+  const std::vector<SweepAxis> axes = grid_axes(grid);
+  const size_t points = sweep_points(axes);
+  if (points > max_fits || cases.size() * points > max_fits) {
+    throw InputError("sweep", "grid", "asks for " + std::to_string(cases.size()) + " cases x " + std::to_string(points) +
+                                          " grid points, more fits than max_fits = " + std::to_string(max_fits) +
+                                          ": check the value lists, or raise max_fits");
+  }
   const FitParams p = params_or_default(params);
   std::vector<SweepRow> rows;
-  {
-    py::gil_scoped_release release;
+  std::atomic<bool> stop{false};
+  interruptible(stop, [&] {
     const PyTemplate t = study_template(tpl, resolution, soft_tissue, "sweep");
     FitSettings s;
     s.soft_tissue = soft_tissue;
-    rows = run_sweep(cases, *t.tpl, p, axes, s, std::max(1, jobs));
-  }
+    rows = run_sweep(cases, *t.tpl, p, axes, s, std::max(1, jobs), 0, 1, stopper(stop));
+  });
   py::list out;
   for (const SweepRow& r : rows) {
     py::dict d;
@@ -215,9 +297,16 @@ constexpr const char* kNamedDoc =
 
 std::vector<ReferencedCase> referenced_cases(const py::iterable& cases) {
   std::vector<ReferencedCase> out;
+  const py::object path_like = py::module_::import("os").attr("PathLike");
   for (const py::handle& c : cases) {
-    if (py::isinstance<PyPhantom>(c)) out.push_back(phantom_reference(*c.cast<const PyPhantom&>().p));
-    else out.push_back(read_referenced_case(c.cast<fs::path>()));
+    if (py::isinstance<PyPhantom>(c)) {
+      out.push_back(phantom_reference(*c.cast<const PyPhantom&>().p));
+    } else if (py::isinstance<py::str>(c) || py::isinstance(c, path_like)) {
+      out.push_back(read_referenced_case(c.cast<fs::path>()));
+    } else {
+      throw py::type_error("cases[" + std::to_string(out.size()) + "]: a case file's path or a Phantom is needed, got a value of type " +
+                           std::string(py::str(py::type::of(c).attr("__name__"))));
+    }
   }
   return out;
 }
@@ -242,6 +331,7 @@ void bind_studies(py::module_& m) {
       .def("write", [](const PyPhantom& p, const fs::path& out) {
             OutputOptions o;
             o.command = "phantom";
+            o.option = "out_dir";
             OutputDir dir(out, o);
             write_phantom(*p.p, dir);
             return dir.commit();
@@ -282,15 +372,18 @@ void bind_studies(py::module_& m) {
         "the reference, else the case's measurements) or Phantom objects. One row per case and variant: case, variant "
         "(soft_tissue, no_tissue, soft_tissue_contact), converged, status, iterations, solve_s, crossing_pairs (bone pairs "
         "whose surfaces cross, at rest and articulations aside), the apical rib statistics, every metric, error_<metric> "
-        "against the reference, reference (truth or measurements); a pandas DataFrame when pandas is installed, else a list of dicts.");
+        "against the reference, reference (truth or measurements); a pandas DataFrame when pandas is installed, else a list of dicts. "
+        "Ctrl-C stops the study after the fits under way (KeyboardInterrupt).");
 
   m.def("sweep", &run_py_sweep, py::arg("cases"), py::arg("grid"), py::kw_only(), py::arg("params") = nullptr, py::arg("template") = nullptr,
-        py::arg("soft_tissue") = true, py::arg("resolution") = "default", py::arg("jobs") = 1,
+        py::arg("soft_tissue") = true, py::arg("resolution") = "default", py::arg("jobs") = 1, py::arg("max_fits") = kDefaultMaxSweepFits,
         "Fits every case at every point of the grid {params key: values} (the study of `torsomorph sweep`; keys are paths "
         "of the params file such as \"joints.stiffness_scale\" or \"weights.apex.rotation_Nm_per_rad[1]\"), `jobs` fits at "
         "a time without holding the GIL. cases: case files or Phantom objects. One row per case and point: the case id, the "
         "keys' values, converged, status, iterations, solve_s, rib_follow, every metric and error_<metric> against the case's "
-        "truth or measurements; a pandas DataFrame when pandas is installed, else a list of dicts.");
+        "truth or measurements; a pandas DataFrame when pandas is installed, else a list of dicts. A grid of more than "
+        "max_fits fits (cases x points) is refused before any work, like the command's --max-fits. Ctrl-C stops the "
+        "study after the fits under way (KeyboardInterrupt).");
 }
 
 }  // namespace torsomorph::python

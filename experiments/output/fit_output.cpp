@@ -64,9 +64,11 @@ FitSources built_in_sources(const TorsoTemplate& tpl, const std::string& resolut
   return FitSources{"built-in " + resolution, template_s, template_digest(tpl)};
 }
 
-fs::path write_fit_result_into(const FitResult& r, const FitSources& sources, const fs::path& folder, const fs::path& case_file) {
+fs::path write_fit_result_into(const FitResult& r, const FitSources& sources, const fs::path& folder, const fs::path& case_file,
+                               const std::string& option) {
   OutputOptions options;
   options.command = "fit";
+  options.option = option;
   if (!case_file.empty()) options.inputs = {case_file};
   options.alternative_suffixes = {kNotConvergedSuffix};
   options.derived_files = {"front.png", "side.png"};

@@ -42,6 +42,7 @@ std::vector<std::string> distinct_folder_names(const std::vector<std::string>& n
 /// viewed and replaced on its own later. `case_file` is the fit's input (never written
 /// over). Returns the folder written.
 std::filesystem::path write_fit_result_into(const FitResult& r, const FitSources& sources, const std::filesystem::path& folder,
-                                            const std::filesystem::path& case_file);
+                                            const std::filesystem::path& case_file,
+                                            const std::string& option = "--out");
 
 }  // namespace torsomorph

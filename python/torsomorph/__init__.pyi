@@ -266,4 +266,5 @@ def sweep(
     soft_tissue: bool = True,
     resolution: Literal["coarse", "default", "fine"] = "default",
     jobs: int = 1,
+    max_fits: int = 2000,
 ) -> _Table: ...

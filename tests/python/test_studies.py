@@ -113,3 +113,38 @@ def test_tables_are_lists_of_dicts_without_pandas():
         "assert isinstance(rows, list) and isinstance(rows[0], dict) and rows[0]['seed'] == 2, rows\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, env=os.environ.copy())
+
+
+def test_a_sweep_is_checked_like_the_commands_before_any_work():
+    case = ROOT / "examples" / "rt_ll.json"
+    for grid, words in [({}, "empty"), ({"joints.stiffness_scale": []}, "no values"),
+                        ({"joints.stiffness_scale": [float("nan")]}, "finite"),
+                        ({"joints.stiffness_scale ": [2.0]}, "numeric key"),
+                        ({"weights.apex.rotation_Nm_per_rad[1]": [1.0], "weights.apex.rotation_Nm_per_rad.1": [2.0]}, "same parameter"),
+                        ({"joints.stiffness_scale": list(range(1, 101)), "solver.max_iterations": list(range(1, 101))}, "max_fits")]:
+        with pytest.raises(torsomorph.InputError) as e:
+            torsomorph.sweep([case], grid, soft_tissue=False, resolution="coarse")
+        assert words in str(e.value), (grid.keys(), str(e.value))
+    with pytest.raises(TypeError) as e:
+        torsomorph.sweep([42], {"joints.stiffness_scale": [1.0]})
+    assert "cases[0]" in str(e.value)
+
+
+def test_ctrl_c_stops_a_study_and_raises_keyboard_interrupt():
+    # A sweep of 400 fits (minutes) in a child process, interrupted after its first fits.
+    code = (
+        "import signal, threading, time, torsomorph\n"
+        "t = torsomorph.template('coarse', soft_tissue=False)\n"
+        "threading.Timer(1.5, lambda: signal.raise_signal(signal.SIGINT)).start()\n"
+        "t0 = time.monotonic()\n"
+        "try:\n"
+        "    torsomorph.sweep([sys_case], {'joints.stiffness_scale': [0.5 + i / 100 for i in range(400)]}, template=t,\n"
+        "                     soft_tissue=False, max_fits=400)\n"
+        "    print('finished')\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted after %.1f s' % (time.monotonic() - t0))\n"
+    ).replace("sys_case", repr(str(ROOT / "examples" / "rt_ll.json")))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ.copy(), timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert r.stdout.startswith("interrupted"), r.stdout
+    assert float(r.stdout.split()[2]) < 10.0  # the fits under way end, no new one starts
