@@ -89,11 +89,13 @@ if(TARGET torsomorph_python)
   if(torsomorph_pytest_missing)
     message(STATUS "torsomorph: pytest or numpy missing for ${PYTHON_EXECUTABLE} (Debian: python3-pytest, python3-numpy): the Python tests are not run")
   else()
-    # One test per file, so that the suite runs them side by side.
+    # One test per file. They share one lock: Python.install brings the extension up to date
+    # in this build folder (pip runs CMake), which relinks it after a source change, and no
+    # other test may import it meanwhile.
     foreach(file torsomorph params studies stubs examples install)
       add_test(NAME Python.${file}
                COMMAND "${PYTHON_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${PROJECT_SOURCE_DIR}/tests/python/test_${file}.py")
-      set_tests_properties(Python.${file} PROPERTIES TIMEOUT 600
+      set_tests_properties(Python.${file} PROPERTIES TIMEOUT 600 RESOURCE_LOCK torsomorph_python_module
                            ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TORSOMORPH_COMMAND=$<TARGET_FILE:torsomorph>;TORSOMORPH_BUILD_DIR=${PROJECT_BINARY_DIR}")
     endforeach()
   endif()
