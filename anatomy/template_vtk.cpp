@@ -399,7 +399,11 @@ PolyData tissue_surface(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes
                         TissueSurface which, const std::string& frame) {
   check_sizes(rest, nodes_mm, bone_poses_mm);
   if (which == TissueSurface::skin && rest.tissue.skin.num_triangles() > 0) return carried_surface(rest, rest.tissue.skin, nodes_mm, bone_poses_mm, frame);
-  if (which == TissueSurface::cartilage && !rest.tissue.regions.empty()) return carried_cartilage(rest, nodes_mm, bone_poses_mm, frame);
+  if (which == TissueSurface::cartilage && !rest.tissue.regions.empty()) {
+    // The bars only where the mesh has cartilage (a template may mark none: then none is drawn).
+    const int cartilage = material_index(rest.tissue, MaterialRole::kCostalCartilage);
+    if (cartilage >= 0 && (rest.tissue.mesh.region.array() == cartilage).any()) return carried_cartilage(rest, nodes_mm, bone_poses_mm, frame);
+  }
   return surface_from_faces(rest, nodes_mm, sorted_faces(rest.tissue.mesh), which, frame);
 }
 

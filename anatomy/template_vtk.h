@@ -55,7 +55,8 @@ TetGrid tissue_grid(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm,
 /// tetrahedron or bone that holds it (surface_embedding.h), so that the smooth template
 /// surface deforms with the tissue. A template without a skin surface or cartilage regions
 /// gets the faces of the mesh instead: its outer boundary (the bones' cores left out) or the
-/// boundary of the cartilage tetrahedra. Point data displacement_mm, rest_position_mm;
+/// boundary of the cartilage tetrahedra; one whose mesh has no cartilage tetrahedra gets no
+/// cartilage surface. Point data displacement_mm, rest_position_mm;
 /// cartilage also cell data cartilage_id and cartilage_name with field data cartilage_names.
 enum class TissueSurface { skin, cartilage };
 PolyData tissue_surface(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::vector<Pose>& bone_poses_mm,
