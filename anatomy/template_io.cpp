@@ -3,6 +3,7 @@
 #include "core/units.h"
 #include "anatomy/template_measures.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -19,6 +20,7 @@
 #include "core/output_dir.h"
 #include "anatomy/template_svg.h"
 #include "anatomy/template_vtk.h"
+#include "meshing/triangle_mesh.h"
 #include "meshing/vtk_io.h"
 
 namespace torsomorph {
@@ -69,6 +71,46 @@ void write_named_surface(const fs::path& file, const TriangleMesh& mesh, const s
 }
 
 }  // namespace
+
+std::string segmentation_class(const TemplateBone& bone) {
+  switch (bone.kind) {
+    case BoneKind::kVertebra: return "vertebrae_" + bone.name;
+    case BoneKind::kRib: {
+      // rib_L6 / rib_R6
+      const bool left = bone.name.size() > 4 && bone.name[4] == 'L';
+      return std::string(left ? "rib_left_" : "rib_right_") + bone.name.substr(5);
+    }
+    case BoneKind::kSternum: return "sternum";
+    case BoneKind::kPelvis: return "pelvis";
+  }
+  return bone.name;  // not reached: every kind is listed
+}
+
+void write_template_meshes(const TorsoTemplate& tpl, OutputDir& out, const std::string& ext) {
+  const std::vector<std::string>& known = surface_extensions();
+  if (std::find(known.begin(), known.end(), ext) == known.end()) {
+    throw InputError("template", "--mesh-format", "must be stl, obj, ply or vtp, got \"" + printable(ext) + "\"");
+  }
+  std::ostringstream csv;
+  csv << "# torsomorph template surfaces, template frame (x patient's left, y superior, z anterior), mm\n";
+  csv << "file,class,bone,kind\n";
+  for (const TemplateBone& bone : tpl.bones) {
+    const std::string cls = segmentation_class(bone);
+    write_surface(out.file(cls + ext), bone.surface);
+    csv << cls << ext << ',' << cls << ',' << bone.name << ',' << bone_kind_name(bone.kind) << '\n';
+  }
+  if (!tpl.tissue.regions.empty()) {
+    std::vector<const TriangleMesh*> parts;
+    for (const TissueRegion& r : tpl.tissue.regions) parts.push_back(&r.surface);
+    write_surface(out.file("costal_cartilages" + ext), merged(parts));
+    csv << "costal_cartilages" << ext << ",costal_cartilages,,cartilage\n";
+  }
+  if (tpl.tissue.skin.num_triangles() > 0) {
+    write_surface(out.file("skin" + ext), tpl.tissue.skin);
+    csv << "skin" << ext << ",skin,,skin\n";
+  }
+  out.write("classes.csv", csv.str());
+}
 
 json template_parameters_json(const TemplateParameters& p) {
   return {{"age_years", p.age_years},

@@ -43,6 +43,18 @@ TorsoTemplate template_from_json(const std::string& text, const std::string& jso
 /// missing landmark of docs/metrics.md, or any malformed entry.
 TorsoTemplate read_template(const std::filesystem::path& dir);
 
+/// The TotalSegmentator class name of a bone (its published class map): vertebrae_T1 ..
+/// vertebrae_L5, rib_left_1 .. rib_right_12 (rib_L6 is the patient's left sixth rib),
+/// sternum; the template's one-piece pelvis is "pelvis" (the class map splits it into sacrum,
+/// hip_left and hip_right).
+std::string segmentation_class(const TemplateBone& bone);
+
+/// The template as surfaces, one file per bone named by its segmentation_class, the costal
+/// cartilage regions together as costal_cartilages and the skin as skin, each with extension
+/// `ext` (surface_extensions(): .stl, .obj, .ply, .vtp), in the template's frame [mm], and
+/// classes.csv (file, class, bone, kind) naming what each file holds.
+void write_template_meshes(const TorsoTemplate& tpl, OutputDir& out, const std::string& ext);
+
 /// The generator parameters as template.json records them (`parameters`).
 nlohmann::json template_parameters_json(const TemplateParameters& p);
 

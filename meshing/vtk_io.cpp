@@ -22,12 +22,16 @@
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkOBJReader.h>
+#include <vtkOBJWriter.h>
 #include <vtkObject.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataAlgorithm.h>
+#include <vtkPLYReader.h>
+#include <vtkPLYWriter.h>
 #include <vtkSTLReader.h>
+#include <vtkSTLWriter.h>
 #include <vtkSmartPointer.h>
 #include <vtkStringArray.h>
 #include <vtkTriangleFilter.h>
@@ -280,10 +284,14 @@ TriangleMesh read_surface(const fs::path& file) {
     // A triangle VTP is taken as it is (exact points and order); other polygons below.
     PolyData d = polydata_from_vtk(read, file);
     if (d.triangles.cols() > 0 && d.lines.cols() == 0) return TriangleMesh{d.points, d.triangles};
-  } else if (ext == ".stl" || ext == ".obj") {
+  } else if (ext == ".stl" || ext == ".obj" || ext == ".ply") {
     vtkSmartPointer<vtkPolyDataAlgorithm> reader;
     if (ext == ".stl") {
       auto r = vtkSmartPointer<vtkSTLReader>::New();
+      r->SetFileName(file.c_str());
+      reader = r;
+    } else if (ext == ".ply") {
+      auto r = vtkSmartPointer<vtkPLYReader>::New();
       r->SetFileName(file.c_str());
       reader = r;
     } else {
@@ -296,7 +304,7 @@ TriangleMesh read_surface(const fs::path& file) {
     if (!read) throw std::invalid_argument(display_path(file) + ": no triangles could be read (damaged or empty file)");
     check_polydata_cells(read, file);
   } else {
-    throw std::invalid_argument(display_path(file) + ": unknown surface format '" + ext + "' (use .stl, .obj or .vtp)");
+    throw std::invalid_argument(display_path(file) + ": unknown surface format '" + ext + "' (use .stl, .obj, .ply or .vtp)");
   }
   // The cells were checked above: VTK's filters walk them without looking.
   vtkNew<vtkTriangleFilter> triangulate;
@@ -369,6 +377,48 @@ void write_surface_vtp(const fs::path& file, const TriangleMesh& mesh, const std
   d.point_data = point_data;
   d.cell_data = cell_data;
   write_vtp(file, d);
+}
+
+const std::vector<std::string>& surface_extensions() {
+  static const std::vector<std::string> e = {".stl", ".obj", ".ply", ".vtp"};
+  return e;
+}
+
+void write_surface(const fs::path& file, const TriangleMesh& mesh) {
+  const std::string ext = extension(file);
+  if (ext == ".vtp") return write_surface_vtp(file, mesh);
+  quiet_vtk();
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(to_points(mesh.vertices));
+  vtkNew<vtkCellArray> polys;
+  for (Eigen::Index i = 0; i < mesh.triangles.cols(); ++i) {
+    const vtkIdType ids[3] = {mesh.triangles(0, i), mesh.triangles(1, i), mesh.triangles(2, i)};
+    polys->InsertNextCell(3, ids);
+  }
+  poly->SetPolys(polys);
+  auto write = [&](auto* writer) {
+    writer->SetFileName(file.c_str());
+    writer->SetInputData(poly);
+    errno = 0;
+    if (writer->Write() != 1 || writer->GetErrorCode() != vtkErrorCode::NoError) {
+      const int e = writer->GetErrorCode() == vtkErrorCode::OutOfDiskSpaceError ? ENOSPC : errno != 0 ? errno : EIO;
+      throw FileError(display_path(file), "could not be written", e);
+    }
+  };
+  if (ext == ".stl") {
+    vtkNew<vtkSTLWriter> w;
+    w->SetFileTypeToBinary();
+    write(w.Get());
+  } else if (ext == ".ply") {
+    vtkNew<vtkPLYWriter> w;
+    w->SetFileTypeToBinary();
+    write(w.Get());
+  } else if (ext == ".obj") {
+    vtkNew<vtkOBJWriter> w;
+    write(w.Get());
+  } else {
+    throw std::invalid_argument(display_path(file) + ": unknown surface format '" + ext + "' (use .stl, .obj, .ply or .vtp)");
+  }
 }
 
 void write_vtu(const fs::path& file, const TetGrid& g) {

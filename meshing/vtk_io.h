@@ -83,10 +83,19 @@ struct TetGrid {
   const StringField* cell_string(const std::string& name) const;
 };
 
-/// Reads a closed or open triangle surface from .stl, .obj or .vtp (chosen by extension);
-/// polygons are triangulated and duplicate points merged. Throws std::invalid_argument
-/// naming the file for a missing, unreadable or empty file or an unknown extension.
+/// Reads a closed or open triangle surface from .stl, .obj, .ply or .vtp (chosen by
+/// extension); polygons are triangulated and duplicate points merged. Throws
+/// std::invalid_argument naming the file for a missing, unreadable or empty file or an
+/// unknown extension.
 TriangleMesh read_surface(const std::filesystem::path& file);
+
+/// Writes a triangle surface as .stl (binary; single-precision coordinates, as the format
+/// holds them), .obj, .ply (binary) or .vtp, chosen by extension; FileError when it cannot be
+/// written, std::invalid_argument for another extension.
+void write_surface(const std::filesystem::path& file, const TriangleMesh& mesh);
+
+/// The surface formats read_surface and write_surface know: ".stl", ".obj", ".ply", ".vtp".
+const std::vector<std::string>& surface_extensions();
 
 void write_vtp(const std::filesystem::path& file, const PolyData& data);
 PolyData read_vtp(const std::filesystem::path& file);

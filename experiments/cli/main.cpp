@@ -239,14 +239,22 @@ Command add_case(CLI::App& app) {
 
 Command add_template(CLI::App& app) {
   struct State {
-    torsomorph::TemplateParameters params;
-    std::string out = "out/template";
-    bool quiet = false;
+    torsomorph::TemplateOptions o;
+    std::string out, meshes, from;
   };
   auto s = std::make_shared<State>();
-  torsomorph::TemplateParameters& p = s->params;
-  CLI::App* cmd = app.add_subcommand("template", "Generate the built-in template torso and write its folder");
-  cmd->add_option("--out", s->out, "output folder (written atomically)")->capture_default_str();
+  torsomorph::TemplateParameters& p = s->o.parameters;
+  CLI::App* cmd = app.add_subcommand("template", "Generate the built-in template torso and write its folder, or its bones as surfaces");
+  cmd->add_option("--out", s->out, "template folder to write (written atomically; default out/template unless --write-meshes)")
+      ->check(given_path());
+  cmd->add_option("--write-meshes", s->meshes,
+                  "also or instead: a folder of one surface per bone named by the TotalSegmentator classes (vertebrae_T1, rib_left_1, "
+                  "sternum, ...), costal_cartilages, skin, and classes.csv")
+      ->check(given_path());
+  cmd->add_option("--mesh-format", s->o.mesh_format, "format of --write-meshes: stl, obj, ply or vtp")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"stl", "obj", "ply", "vtp"}));
+  cmd->add_option("--from", s->from, "a template folder to write in these forms, in place of the built-in generator")->check(given_path());
   cmd->add_option("--age", p.age_years, "age [years]")->capture_default_str()->check(finite_range(8.0, 25.0, "years"));
   cmd->add_option("--stature", p.stature_mm, "stature [mm]")->capture_default_str()->check(finite_range(1100.0, 1900.0, "mm"));
   cmd->add_option("--rib-cage-width", p.rib_cage_width_mm, "outer width at rib 6 [mm]")
@@ -262,8 +270,13 @@ Command add_template(CLI::App& app) {
       ->check(CLI::IsMember({"coarse", "default", "fine"}));
   cmd->add_option("--max-tet-volume", p.max_tet_volume_mm3, "tetrahedron volume bound [mm^3], overrides --resolution")
       ->check(finite_range(torsomorph::kMinTetVolume, torsomorph::kMaxTetVolume, "mm^3"));
-  cmd->add_flag("--quiet", s->quiet, "no progress output");
-  return {cmd, [s] { return torsomorph::run_template(s->params, s->out, s->quiet); }};
+  cmd->add_flag("--quiet", s->o.quiet, "no progress output");
+  return {cmd, [s] {
+            if (!s->out.empty()) s->o.out = s->out;
+            if (!s->meshes.empty()) s->o.meshes = s->meshes;
+            if (!s->from.empty()) s->o.from = s->from;
+            return torsomorph::run_template(s->o);
+          }};
 }
 
 Command add_sweep(CLI::App& app) {

@@ -1,14 +1,28 @@
 #pragma once
 /// @file
-/// `torsomorph template --out DIR`: the built-in template torso written as a template folder.
+/// `torsomorph template`: the built-in template torso (or a template folder, `--from`) written
+/// as a template folder (`--out`) and as one surface per bone named by the TotalSegmentator
+/// classes (`--write-meshes`).
 
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #include "anatomy/torso_template.h"
 
 namespace torsomorph {
 
-/// Checks `out` (OutputDir, command "template") before generating; returns the exit code.
-int run_template(const TemplateParameters& parameters, const std::filesystem::path& out, bool quiet);
+struct TemplateOptions {
+  TemplateParameters parameters;
+  std::optional<std::filesystem::path> from;    ///< a template folder in place of the generator
+  std::optional<std::filesystem::path> out;     ///< the template folder to write
+  std::optional<std::filesystem::path> meshes;  ///< the folder of surfaces to write
+  std::string mesh_format = "stl";              ///< stl, obj, ply or vtp
+  bool quiet = false;
+};
+
+/// Checks every destination (OutputDir) before generating or reading; returns the exit code.
+/// Without --out and --write-meshes the template folder goes to out/template.
+int run_template(const TemplateOptions& options);
 
 }  // namespace torsomorph

@@ -1,5 +1,6 @@
 #include "anatomy/template_io.h"
 
+#include <algorithm>
 #include <fstream>
 #include <limits>
 
@@ -10,6 +11,8 @@
 
 #include "core/errors.h"
 #include "anatomy/template_generator.h"
+#include "core/output_dir.h"
+#include "meshing/triangle_mesh.h"
 #include "meshing/vtk_io.h"
 #include "anatomy/template_vtk.h"
 #include "tests/scratch.h"
@@ -186,6 +189,56 @@ TEST(TemplateIo, MeshesFromAnySourceAreCheckedForFinitePointsAndValidIndices) {
   EXPECT_NE(refusal(dir, "tissue.vtu").find("tissue.vtu: tissue.mesh: tetrahedron 5 names point -7"), std::string::npos)
       << refusal(dir, "tissue.vtu");
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace torsomorph
+
+namespace torsomorph {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The nearest of `to`'s vertices to each of `from`'s, farthest of them [mm].
+double farthest_nearest(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < from.cols(); ++i) worst = std::max(worst, (to.colwise() - from.col(i)).colwise().norm().minCoeff());
+  return worst;
+}
+
+// Every bone as a surface named by its TotalSegmentator class, in each format, reads back as
+// the same closed surface.
+TEST(TemplateIo, WritesEveryBoneAsASurfaceNamedByItsSegmentationClassInEachFormat) {
+  const TorsoTemplate& t = test::coarse_template();
+  for (const std::string& ext : surface_extensions()) {
+    const fs::path dir = test::scratch("template_meshes" + ext);
+    {
+      OutputOptions o;
+      o.command = "template-meshes";
+      OutputDir out(dir, o);
+      write_template_meshes(t, out, ext);
+      out.commit();
+    }
+    for (const char* name : {"vertebrae_T1", "vertebrae_L5", "rib_left_1", "rib_right_12", "sternum", "pelvis", "costal_cartilages", "skin"}) {
+      EXPECT_TRUE(fs::exists(dir / (std::string(name) + ext))) << name << ext;
+    }
+    for (const TemplateBone& b : t.bones) {
+      const TriangleMesh m = read_surface(dir / (segmentation_class(b) + ext));
+      ASSERT_EQ(m.num_triangles(), b.surface.num_triangles()) << b.name << ext;
+      EXPECT_TRUE(check_closed_manifold(m).ok()) << b.name << ext << ": " << check_closed_manifold(m).problem;
+      EXPECT_LT(farthest_nearest(m.vertices, b.surface.vertices), 1e-3) << b.name << ext;  // STL and PLY hold floats
+      EXPECT_LT(farthest_nearest(b.surface.vertices, m.vertices), 1e-3) << b.name << ext;
+    }
+    std::ifstream csv(dir / "classes.csv");
+    const std::string text((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("rib_left_6" + ext + ",rib_left_6,rib_L6,rib"), std::string::npos) << text.substr(0, 300);
+    fs::remove_all(dir);
+  }
+  EXPECT_EQ(segmentation_class(t.bones[static_cast<size_t>(t.bone_index("rib_R11"))]), "rib_right_11");
+  OutputOptions o;
+  o.command = "template-meshes";
+  OutputDir out(test::scratch("template_meshes_bad"), o);
+  EXPECT_THROW(write_template_meshes(t, out, ".off"), InputError);
 }
 
 }  // namespace

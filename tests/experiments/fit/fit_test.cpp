@@ -234,6 +234,15 @@ TEST(Fit, UsesACustomTemplateFolder) {
     EXPECT_EQ(text.find("cartilage"), std::string::npos);
     EXPECT_TRUE(fs::exists(dir / "out_nc/skin.vtp"));
   }
+  // The folder's bones as surfaces named by the TotalSegmentator classes.
+  const CommandResult meshes = run("template --quiet --from " + (dir / "tpl").string() + " --write-meshes " + (dir / "meshes").string() +
+                                   " --mesh-format obj");
+  ASSERT_EQ(meshes.code, 0) << meshes.output;
+  EXPECT_TRUE(fs::exists(dir / "meshes/vertebrae_T7.obj"));
+  EXPECT_TRUE(fs::exists(dir / "meshes/rib_left_6.obj"));
+  EXPECT_TRUE(fs::exists(dir / "meshes/classes.csv"));
+  EXPECT_FALSE(fs::exists(dir / "meshes/template.json")) << "--write-meshes alone writes no template folder";
+  EXPECT_NE(run("template --quiet --from " + (dir / "tpl").string() + " --write-meshes " + (dir / "m2").string() + " --mesh-format off").code, 0);
   // A broken template folder is refused like a bad case.
   fs::remove(dir / "tpl/bones/T3.vtp");
   const CommandResult bad = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
