@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -18,9 +19,11 @@
 #include "core/input_file.h"
 #include "core/json_reader.h"
 #include "core/output_dir.h"
+#include "anatomy/generator_parts.h"
 #include "anatomy/template_svg.h"
 #include "anatomy/template_vtk.h"
 #include "meshing/triangle_mesh.h"
+#include "meshing/voxelize.h"
 #include "meshing/vtk_io.h"
 
 namespace torsomorph {
@@ -110,6 +113,86 @@ void write_template_meshes(const TorsoTemplate& tpl, OutputDir& out, const std::
     csv << "skin" << ext << ",skin,,skin\n";
   }
   out.write("classes.csv", csv.str());
+}
+
+int segmentation_label(const std::string& c) {
+  static const std::map<std::string, int> labels = [] {
+    std::map<std::string, int> m = {{"sacrum", 25}, {"hip_left", 77}, {"hip_right", 78}, {"sternum", 116}, {"costal_cartilages", 117}};
+    const char* levels[] = {"L5", "L4", "L3", "L2", "L1", "T12", "T11", "T10", "T9", "T8", "T7", "T6", "T5", "T4", "T3", "T2", "T1"};
+    for (int i = 0; i < 17; ++i) m[std::string("vertebrae_") + levels[i]] = 27 + i;
+    for (int n = 1; n <= 12; ++n) {
+      m["rib_left_" + std::to_string(n)] = 91 + n;
+      m["rib_right_" + std::to_string(n)] = 103 + n;
+    }
+    return m;
+  }();
+  const auto it = labels.find(c);
+  return it == labels.end() ? 0 : it->second;
+}
+
+Eigen::Matrix4d template_to_ras() {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+  m(0, 0) = -1.0;  // right = -left
+  m(1, 2) = 1.0;   // anterior = z
+  m(2, 1) = 1.0;   // superior = y
+  m(3, 3) = 1.0;
+  return m;
+}
+
+std::map<int, size_t> write_template_segmentation(const TorsoTemplate& tpl, const fs::path& file, double spacing, bool overwrite,
+                                                  const std::string& option) {
+  check_output_file(file, overwrite, option);
+  Eigen::AlignedBox3d box;
+  for (const TemplateBone& b : tpl.bones) box.extend(b.surface.bounds());
+  for (const TissueRegion& r : tpl.tissue.regions) box.extend(r.surface.bounds());
+  LabelVolume v = empty_volume(box, spacing, 2.0 * spacing);
+  std::map<int, size_t> counts;
+  for (const TissueRegion& r : tpl.tissue.regions) fill_surface(v, r.surface, 117);  // bones below take their voxels back
+  for (const TemplateBone& b : tpl.bones) {
+    if (b.kind != BoneKind::kPelvis) {
+      fill_surface(v, b.surface, static_cast<std::uint8_t>(segmentation_label(segmentation_class(b))));
+      continue;
+    }
+    // The pelvis in three parts, by distance from the midline (the template's x = L5's).
+    LabelVolume part = v;
+    std::fill(part.labels.begin(), part.labels.end(), 0);
+    fill_surface(part, b.surface, 1);
+    const Landmark* l5 = tpl.landmark("L5.center");
+    const Landmark* left = tpl.landmark("L5.border_left");
+    const Landmark* right = tpl.landmark("L5.border_right");
+    const double s = tpl.parameters.stature_mm / generator::kAdultStature;
+    const double mid = l5 ? l5->position.x() : 0.0;
+    const double half = left && right ? 1.05 * 0.5 * (left->position - right->position).norm() + 10.0 * s : 35.0 * s;
+    for (int k = 0; k < v.dims.z(); ++k) {
+      for (int j = 0; j < v.dims.y(); ++j) {
+        for (int i = 0; i < v.dims.x(); ++i) {
+          const size_t n = v.index(i, j, k);
+          if (!part.labels[n]) continue;
+          const double x = v.centre(i, j, k).x() - mid;
+          v.labels[n] = static_cast<std::uint8_t>(std::abs(x) <= half ? 25 : x > 0.0 ? 77 : 78);  // +x: the patient's left
+        }
+      }
+    }
+  }
+  for (std::uint8_t l : v.labels) {
+    if (l) ++counts[l];
+  }
+  // Voxel indices (i, j, k) along the template's x, y, z, then to RAS.
+  Eigen::Matrix4d to_template = Eigen::Matrix4d::Identity();
+  to_template.block<3, 3>(0, 0) *= spacing;
+  to_template.block<3, 1>(0, 3) = v.origin;
+  const fs::path tmp = fs::temp_directory_path() / ("torsomorph-segmentation-" + std::to_string(::getpid()) + file.filename().string());
+  write_nifti_labels(tmp, v, template_to_ras() * to_template);
+  std::string bytes;
+  try {
+    bytes = read_input_file(tmp, std::size_t{1} << 31);
+  } catch (...) {
+    fs::remove(tmp);
+    throw;
+  }
+  fs::remove(tmp);
+  write_file_atomically(file, bytes, overwrite, option);
+  return counts;
 }
 
 json template_parameters_json(const TemplateParameters& p) {

@@ -4,6 +4,7 @@
 /// bones/<name>.vtp, tissue.vtu (cell data region) and template.pvd, in millimetres.
 
 #include <filesystem>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -54,6 +55,25 @@ std::string segmentation_class(const TemplateBone& bone);
 /// `ext` (surface_extensions(): .stl, .obj, .ply, .vtp), in the template's frame [mm], and
 /// classes.csv (file, class, bone, kind) naming what each file holds.
 void write_template_meshes(const TorsoTemplate& tpl, OutputDir& out, const std::string& ext);
+
+/// The label of a TotalSegmentator class in its "total" task's class map (version 2):
+/// vertebrae_L5 27 .. vertebrae_T1 43, rib_left_N 91 + N, rib_right_N 103 + N, sternum 116,
+/// costal_cartilages 117, sacrum 25, hip_left 77, hip_right 78; 0 for another name.
+int segmentation_label(const std::string& segmentation_class);
+
+/// The template as a label volume of `spacing_mm` voxels in TotalSegmentator's labels, in
+/// NIfTI's RAS world (x the patient's right, y anterior, z superior; mm): every bone, and the
+/// costal cartilage (where no bone is). The one-piece pelvis is split as the class map splits
+/// it: its voxels within the sacrum's half-width of the midline (1.05 times L5's half-width
+/// plus 10 mm, adult, as the built-in generator shapes the sacrum's alae) are sacrum, the
+/// others hip_left or hip_right by side. Written atomically; an existing file only with
+/// `overwrite`. Returns the labels written, with their voxel counts.
+std::map<int, size_t> write_template_segmentation(const TorsoTemplate& tpl, const std::filesystem::path& file, double spacing_mm,
+                                                  bool overwrite, const std::string& option = "--write-segmentation");
+
+/// The matrix from the template's frame (x the patient's left, y superior, z anterior) to
+/// NIfTI's RAS world, both in mm.
+Eigen::Matrix4d template_to_ras();
 
 /// The generator parameters as template.json records them (`parameters`).
 nlohmann::json template_parameters_json(const TemplateParameters& p);

@@ -20,6 +20,10 @@
 #include <vtkFieldData.h>
 #include <vtkIdList.h>
 #include <vtkIntArray.h>
+#include <vtkImageData.h>
+#include <vtkMatrix4x4.h>
+#include <vtkNIFTIImageReader.h>
+#include <vtkNIFTIImageWriter.h>
 #include <vtkNew.h>
 #include <vtkOBJReader.h>
 #include <vtkOBJWriter.h>
@@ -377,6 +381,73 @@ void write_surface_vtp(const fs::path& file, const TriangleMesh& mesh, const std
   d.point_data = point_data;
   d.cell_data = cell_data;
   write_vtp(file, d);
+}
+
+void write_nifti_labels(const fs::path& file, const LabelVolume& v, const Eigen::Matrix4d& voxel_to_world) {
+  quiet_vtk();
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(v.dims.x(), v.dims.y(), v.dims.z());
+  image->SetSpacing(v.spacing, v.spacing, v.spacing);
+  image->SetOrigin(0.0, 0.0, 0.0);
+  image->AllocateScalars(VTK_UNSIGNED_CHAR, 1);
+  std::copy(v.labels.begin(), v.labels.end(), static_cast<unsigned char*>(image->GetScalarPointer()));
+  // VTK's matrices map its data coordinates (indices times the spacing) to the world.
+  Eigen::Matrix4d m = voxel_to_world;
+  m.block<3, 3>(0, 0) /= v.spacing;
+  vtkNew<vtkMatrix4x4> matrix;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) matrix->SetElement(r, c, m(r, c));
+  }
+  vtkNew<vtkNIFTIImageWriter> writer;
+  writer->SetFileName(file.c_str());
+  writer->SetInputData(image);
+  writer->SetQFormMatrix(matrix);
+  writer->SetSFormMatrix(matrix);
+  errno = 0;
+  writer->Write();
+  if (writer->GetErrorCode() != vtkErrorCode::NoError) {
+    const int e = writer->GetErrorCode() == vtkErrorCode::OutOfDiskSpaceError ? ENOSPC : errno != 0 ? errno : EIO;
+    throw FileError(display_path(file), "could not be written", e);
+  }
+}
+
+NiftiLabels read_nifti_labels(const fs::path& file) {
+  quiet_vtk();
+  require_readable(file);
+  vtkNew<vtkNIFTIImageReader> reader;
+  if (!reader->CanReadFile(file.c_str())) throw std::invalid_argument(display_path(file) + ": not a NIfTI-1 or NIfTI-2 file");
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  vtkImageData* image = reader->GetOutput();
+  if (reader->GetErrorCode() != vtkErrorCode::NoError || !image || image->GetNumberOfPoints() == 0) {
+    throw std::invalid_argument(display_path(file) + ": the volume could not be read (damaged or empty file)");
+  }
+  vtkDataArray* scalars = image->GetPointData()->GetScalars();
+  if (!scalars || scalars->GetNumberOfComponents() != 1) throw std::invalid_argument(display_path(file) + ": not a volume of one label per voxel");
+  const int type = scalars->GetDataType();
+  if (type == VTK_FLOAT || type == VTK_DOUBLE) throw std::invalid_argument(display_path(file) + ": voxels are floating-point numbers, not labels");
+  NiftiLabels out;
+  int dims[3];
+  image->GetDimensions(dims);
+  out.volume.dims = Eigen::Vector3i(dims[0], dims[1], dims[2]);
+  out.volume.labels.resize(static_cast<size_t>(scalars->GetNumberOfTuples()));
+  for (vtkIdType i = 0; i < scalars->GetNumberOfTuples(); ++i) {
+    const double x = scalars->GetComponent(i, 0);
+    if (!(x >= 0.0 && x <= 255.0)) throw std::invalid_argument(display_path(file) + ": a label out of 0..255 (" + std::to_string(x) + ")");
+    out.volume.labels[static_cast<size_t>(i)] = static_cast<std::uint8_t>(x);
+  }
+  vtkMatrix4x4* m = reader->GetSFormMatrix() ? reader->GetSFormMatrix() : reader->GetQFormMatrix();
+  Eigen::Matrix4d to_world = Eigen::Matrix4d::Identity();
+  if (m) {
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) to_world(r, c) = m->GetElement(r, c);
+    }
+  }
+  double spacing[3];
+  image->GetSpacing(spacing);
+  for (int c = 0; c < 3; ++c) to_world.block<3, 1>(0, c) *= spacing[c];  // indices, not data coordinates
+  out.voxel_to_world = to_world;
+  return out;
 }
 
 const std::vector<std::string>& surface_extensions() {

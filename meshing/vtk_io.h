@@ -12,6 +12,7 @@
 
 #include "core/tet_mesh.h"
 #include "meshing/triangle_mesh.h"
+#include "meshing/voxelize.h"
 
 namespace torsomorph {
 
@@ -93,6 +94,21 @@ TriangleMesh read_surface(const std::filesystem::path& file);
 /// holds them), .obj, .ply (binary) or .vtp, chosen by extension; FileError when it cannot be
 /// written, std::invalid_argument for another extension.
 void write_surface(const std::filesystem::path& file, const TriangleMesh& mesh);
+
+/// Writes a label volume as NIfTI-1 (`.nii`, or gzip-compressed `.nii.gz`), unsigned 8-bit
+/// voxels, with `voxel_to_world` (voxel indices i, j, k to world millimetres; a rotation and
+/// the spacing) as its qform and sform. FileError when it cannot be written.
+void write_nifti_labels(const std::filesystem::path& file, const LabelVolume& volume, const Eigen::Matrix4d& voxel_to_world);
+
+/// A NIfTI label volume as read: the labels on the voxel grid (origin 0, spacing 1: indices)
+/// and the voxel-to-world matrix (the sform when it has one, else the qform) [mm].
+struct NiftiLabels {
+  LabelVolume volume;
+  Eigen::Matrix4d voxel_to_world = Eigen::Matrix4d::Identity();
+};
+/// Reads a NIfTI label volume of integer voxels (labels 0..255); std::invalid_argument naming
+/// the file for a missing or unreadable file, floating-point voxels or labels out of range.
+NiftiLabels read_nifti_labels(const std::filesystem::path& file);
 
 /// The surface formats read_surface and write_surface know: ".stl", ".obj", ".ply", ".vtp".
 const std::vector<std::string>& surface_extensions();

@@ -240,7 +240,7 @@ Command add_case(CLI::App& app) {
 Command add_template(CLI::App& app) {
   struct State {
     torsomorph::TemplateOptions o;
-    std::string out, meshes, from;
+    std::string out, meshes, from, segmentation;
   };
   auto s = std::make_shared<State>();
   torsomorph::TemplateParameters& p = s->o.parameters;
@@ -254,6 +254,11 @@ Command add_template(CLI::App& app) {
   cmd->add_option("--mesh-format", s->o.mesh_format, "format of --write-meshes: stl, obj, ply or vtp")
       ->capture_default_str()
       ->check(CLI::IsMember({"stl", "obj", "ply", "vtp"}));
+  cmd->add_option("--write-segmentation", s->segmentation,
+                  "also or instead: a label volume (.nii or .nii.gz) in TotalSegmentator's labels, RAS world, mm")
+      ->check(given_path());
+  cmd->add_option("--voxel", s->o.voxel_mm, "voxel size of --write-segmentation [mm]")->capture_default_str()->check(finite_range(0.25, 5.0, "mm"));
+  cmd->add_flag("--force", s->o.force, "replace an existing --write-segmentation file");
   cmd->add_option("--from", s->from, "a template folder to write in these forms, in place of the built-in generator")->check(given_path());
   cmd->add_option("--age", p.age_years, "age [years]")->capture_default_str()->check(finite_range(8.0, 25.0, "years"));
   cmd->add_option("--stature", p.stature_mm, "stature [mm]")->capture_default_str()->check(finite_range(1100.0, 1900.0, "mm"));
@@ -275,6 +280,7 @@ Command add_template(CLI::App& app) {
             if (!s->out.empty()) s->o.out = s->out;
             if (!s->meshes.empty()) s->o.meshes = s->meshes;
             if (!s->from.empty()) s->o.from = s->from;
+            if (!s->segmentation.empty()) s->o.segmentation = s->segmentation;
             return torsomorph::run_template(s->o);
           }};
 }

@@ -15,7 +15,14 @@ int run_template(const TemplateOptions& o) {
   if (o.mesh_format != "stl" && o.mesh_format != "obj" && o.mesh_format != "ply" && o.mesh_format != "vtp") {
     throw InputError("template", "--mesh-format", "must be stl, obj, ply or vtp, got \"" + printable(o.mesh_format) + "\"");
   }
-  const std::optional<std::filesystem::path> out_path = o.out || o.meshes ? o.out : std::optional<std::filesystem::path>("out/template");
+  const std::optional<std::filesystem::path> out_path =
+      o.out || o.meshes || o.segmentation ? o.out : std::optional<std::filesystem::path>("out/template");
+  if (o.segmentation) {
+    const std::string name = o.segmentation->filename().string();
+    const auto ends = [&](const std::string& e) { return name.size() > e.size() && name.compare(name.size() - e.size(), e.size(), e) == 0; };
+    if (!ends(".nii") && !ends(".nii.gz")) throw InputError("template", "--write-segmentation", "must name a .nii or .nii.gz file");
+    check_output_file(*o.segmentation, o.force, "--write-segmentation");
+  }
   std::unique_ptr<OutputDir> out, meshes;
   if (out_path) {
     OutputOptions options;
@@ -41,6 +48,10 @@ int run_template(const TemplateOptions& o) {
   if (meshes) {
     write_template_meshes(tpl, *meshes, "." + o.mesh_format);
     written += (written.empty() ? "" : " and ") + display_path(meshes->commit());
+  }
+  if (o.segmentation) {
+    const std::map<int, size_t> labels = write_template_segmentation(tpl, *o.segmentation, o.voxel_mm, o.force);
+    written += (written.empty() ? "" : " and ") + display_path(*o.segmentation) + " (" + std::to_string(labels.size()) + " labels)";
   }
   if (!o.quiet) {
     std::printf("template: %zu bones, %zu joints, %zu landmarks, %d tetrahedra; written to %s\n", tpl.bones.size(), tpl.joints.size(),

@@ -18,6 +18,9 @@ struct TemplateOptions {
   std::optional<std::filesystem::path> out;     ///< the template folder to write
   std::optional<std::filesystem::path> meshes;  ///< the folder of surfaces to write
   std::string mesh_format = "stl";              ///< stl, obj, ply or vtp
+  std::optional<std::filesystem::path> segmentation;  ///< the label volume to write (.nii or .nii.gz)
+  double voxel_mm = 1.0;                        ///< its voxel size
+  bool force = false;                           ///< replace an existing segmentation file
   bool quiet = false;
 };
 

@@ -243,3 +243,66 @@ TEST(TemplateIo, WritesEveryBoneAsASurfaceNamedByItsSegmentationClassInEachForma
 
 }  // namespace
 }  // namespace torsomorph
+
+namespace torsomorph {
+namespace {
+
+// Volume centroid of a closed outward surface (divergence theorem) [mm].
+Eigen::Vector3d volume_centroid(const TriangleMesh& m) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double v = 0.0;
+  for (int t = 0; t < m.num_triangles(); ++t) {
+    const Eigen::Vector3d a = m.corner(t, 0), b = m.corner(t, 1), d = m.corner(t, 2);
+    const double vt = a.dot(b.cross(d)) / 6.0;
+    v += vt;
+    c += vt * (a + b + d) / 4.0;
+  }
+  return c / v;
+}
+
+// The template as a TotalSegmentator label volume: each bone's voxels where the bone is, with
+// its class's label, and the volume in RAS.
+TEST(TemplateIo, WritesTheTemplateAsALabelVolumeInTotalSegmentatorsLabels) {
+  const TorsoTemplate& t = test::coarse_template();
+  const fs::path file = test::scratch("template_segmentation.nii.gz");
+  fs::remove(file);
+  const std::map<int, size_t> written = write_template_segmentation(t, file, 1.0, false);
+  EXPECT_EQ(written.size(), 17u + 24u + 1u + 1u + 3u) << "vertebrae, ribs, sternum, costal cartilages, sacrum and hips";
+  const NiftiLabels read = read_nifti_labels(file);
+  const Eigen::Matrix4d to_template = template_to_ras().inverse() * read.voxel_to_world;
+  EXPECT_LT((to_template.block<3, 3>(0, 0) - Eigen::Matrix3d::Identity()).norm(), 1e-6) << "1 mm voxels along the template's axes";
+  std::map<int, Eigen::Vector3d> sum;
+  std::map<int, size_t> count;
+  const LabelVolume& v = read.volume;
+  for (int k = 0; k < v.dims.z(); ++k) {
+    for (int j = 0; j < v.dims.y(); ++j) {
+      for (int i = 0; i < v.dims.x(); ++i) {
+        const int l = v.labels[v.index(i, j, k)];
+        if (!l) continue;
+        sum.try_emplace(l, Eigen::Vector3d::Zero()).first->second += (to_template * Eigen::Vector4d(i, j, k, 1.0)).head<3>();
+        ++count[l];
+      }
+    }
+  }
+  EXPECT_EQ(count, written);
+  for (const TemplateBone& b : t.bones) {
+    if (b.kind == BoneKind::kPelvis) continue;
+    const int l = segmentation_label(segmentation_class(b));
+    ASSERT_GT(count[l], 0u) << b.name;
+    const double volume = signed_volume(b.surface);
+    EXPECT_NEAR(static_cast<double>(count[l]) / volume, 1.0, 0.08) << b.name << ": voxels against the enclosed volume [mm^3]";
+    EXPECT_LT((sum[l] / static_cast<double>(count[l]) - volume_centroid(b.surface)).norm(), 1.0) << b.name;
+  }
+  // The pelvis: sacrum in the middle, hip_left on the patient's left (+x), hip_right on the right.
+  EXPECT_GT(sum[77].x() / static_cast<double>(count[77]), 40.0);
+  EXPECT_LT(sum[78].x() / static_cast<double>(count[78]), -40.0);
+  EXPECT_LT(std::abs(sum[25].x() / static_cast<double>(count[25])), 2.0);
+  EXPECT_THROW(write_template_segmentation(t, file, 1.0, false), InputError) << "an existing file is kept";
+  EXPECT_EQ(segmentation_label("vertebrae_L5"), 27);
+  EXPECT_EQ(segmentation_label("rib_right_12"), 115);
+  EXPECT_EQ(segmentation_label("liver"), 0);
+  fs::remove(file);
+}
+
+}  // namespace
+}  // namespace torsomorph

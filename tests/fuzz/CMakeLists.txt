@@ -37,7 +37,7 @@ target_compile_definitions(fuzz_case PRIVATE TORSOMORPH_EXAMPLES_DIR="${root}/ex
 
 # The template's VTK files: our check of their bytes (instrumented) in front of VTK's XML
 # reader (Debian's build, not instrumented), as read_vtp, read_surface and read_vtu use them.
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore IOXML IOGeometry IOPLY)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore IOXML IOGeometry IOPLY IOImage)
 add_executable(fuzz_vtk fuzz_vtk.cpp "${root}/meshing/vtk_io.cpp" "${root}/meshing/vtk_xml_check.cpp")
 find_package(ZLIB REQUIRED)
 find_library(LZ4_LIBRARY lz4 REQUIRED)

@@ -243,6 +243,15 @@ TEST(Fit, UsesACustomTemplateFolder) {
   EXPECT_TRUE(fs::exists(dir / "meshes/classes.csv"));
   EXPECT_FALSE(fs::exists(dir / "meshes/template.json")) << "--write-meshes alone writes no template folder";
   EXPECT_NE(run("template --quiet --from " + (dir / "tpl").string() + " --write-meshes " + (dir / "m2").string() + " --mesh-format off").code, 0);
+  // And as a label volume: kept unless --force, refused under another extension.
+  const std::string seg = "template --quiet --from " + (dir / "tpl").string() + " --write-segmentation " + (dir / "seg.nii.gz").string();
+  ASSERT_EQ(run(seg).code, 0);
+  EXPECT_TRUE(fs::exists(dir / "seg.nii.gz"));
+  const CommandResult again = run(seg);
+  EXPECT_EQ(again.code, 2) << again.output;
+  EXPECT_NE(again.output.find("--force"), std::string::npos) << again.output;
+  EXPECT_EQ(run(seg + " --force").code, 0);
+  EXPECT_EQ(run("template --quiet --from " + (dir / "tpl").string() + " --write-segmentation " + (dir / "seg.png").string()).code, 2);
   // A broken template folder is refused like a bad case.
   fs::remove(dir / "tpl/bones/T3.vtp");
   const CommandResult bad = run("fit " + example("rt_ll").string() + " --quiet --template " + (dir / "tpl").string() + " --out " +
