@@ -130,6 +130,12 @@ int segmentation_label(const std::string& c) {
   return it == labels.end() ? 0 : it->second;
 }
 
+bool is_nifti_name(const fs::path& file) {
+  const std::string name = file.filename().string();
+  const auto ends = [&](const std::string& e) { return name.size() > e.size() && name.compare(name.size() - e.size(), e.size(), e) == 0; };
+  return ends(".nii") || ends(".nii.gz");
+}
+
 Eigen::Matrix4d template_to_ras() {
   Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
   m(0, 0) = -1.0;  // right = -left
@@ -141,6 +147,7 @@ Eigen::Matrix4d template_to_ras() {
 
 std::map<int, size_t> write_template_segmentation(const TorsoTemplate& tpl, const fs::path& file, double spacing, bool overwrite,
                                                   const std::string& option) {
+  if (!is_nifti_name(file)) throw InputError(display_path(file), option, "must name a .nii or .nii.gz file");
   check_output_file(file, overwrite, option);
   Eigen::AlignedBox3d box;
   for (const TemplateBone& b : tpl.bones) box.extend(b.surface.bounds());

@@ -71,6 +71,9 @@ int segmentation_label(const std::string& segmentation_class);
 std::map<int, size_t> write_template_segmentation(const TorsoTemplate& tpl, const std::filesystem::path& file, double spacing_mm,
                                                   bool overwrite, const std::string& option = "--write-segmentation");
 
+/// Whether `file` names a NIfTI file (.nii or .nii.gz); write_template_segmentation refuses others.
+bool is_nifti_name(const std::filesystem::path& file);
+
 /// The matrix from the template's frame (x the patient's left, y superior, z anterior) to
 /// NIfTI's RAS world, both in mm.
 Eigen::Matrix4d template_to_ras();

@@ -246,6 +246,29 @@ PYBIND11_MODULE(_core, m) {
                              "The parameters the template was generated with (as template.json gives them).")
       .def_property_readonly("description", [](const PyTemplate& t) { return t.sources.template_description; },
                              "Where it came from (\"built-in default\", a folder), as a result folder's provenance gives it.")
+      .def("write_meshes", [](const PyTemplate& t, const fs::path& out_dir, const std::string& format) {
+            OutputOptions o;
+            o.command = "template-meshes";
+            o.option = "out_dir";
+            OutputDir dir(out_dir, o);
+            write_template_meshes(*t.tpl, dir, "." + format);
+            return dir.commit();
+          }, py::arg("out_dir"), py::arg("format") = "stl",
+           "Writes one surface per bone named by its TotalSegmentator class (vertebrae_T1, rib_left_6, sternum, ...), "
+           "costal_cartilages, skin and classes.csv (`torsomorph template --write-meshes`); format stl, obj, ply or vtp. "
+           "Returns the folder written.")
+      .def("write_segmentation", [](const PyTemplate& t, const fs::path& file, double voxel_mm, bool overwrite) {
+            if (!(voxel_mm >= 0.25 && voxel_mm <= 5.0)) throw InputError("write_segmentation", "voxel_mm", "must be in [0.25, 5] mm");
+            std::map<int, size_t> labels;
+            {
+              py::gil_scoped_release release;
+              labels = write_template_segmentation(*t.tpl, file, voxel_mm, overwrite, "file");
+            }
+            return labels;
+          }, py::arg("file"), py::arg("voxel_mm") = 1.0, py::arg("overwrite") = false,
+           "Writes the template as a NIfTI label volume (.nii or .nii.gz) in TotalSegmentator's labels, RAS world "
+           "(`torsomorph template --write-segmentation`); an existing file only with overwrite=True. Returns "
+           "{label: voxels}.")
       .def("__repr__", [](const PyTemplate& t) { return "<torsomorph.Template " + t.sources.template_description + ">"; });
 
   const TemplateParameters standard{};

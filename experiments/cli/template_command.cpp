@@ -18,9 +18,7 @@ int run_template(const TemplateOptions& o) {
   const std::optional<std::filesystem::path> out_path =
       o.out || o.meshes || o.segmentation ? o.out : std::optional<std::filesystem::path>("out/template");
   if (o.segmentation) {
-    const std::string name = o.segmentation->filename().string();
-    const auto ends = [&](const std::string& e) { return name.size() > e.size() && name.compare(name.size() - e.size(), e.size(), e) == 0; };
-    if (!ends(".nii") && !ends(".nii.gz")) throw InputError("template", "--write-segmentation", "must name a .nii or .nii.gz file");
+    if (!is_nifti_name(*o.segmentation)) throw InputError("template", "--write-segmentation", "must name a .nii or .nii.gz file");
     check_output_file(*o.segmentation, o.force, "--write-segmentation");
   }
   std::unique_ptr<OutputDir> out, meshes;

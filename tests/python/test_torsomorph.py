@@ -163,3 +163,19 @@ def test_a_template_folder_is_read_and_fitted(tmp_path):
     assert r.converged and r.tetrahedra.shape == (tpl.num_tetrahedra, 4)
     with pytest.raises(torsomorph.InputError):
         torsomorph.read_template(tmp_path / "no-such-template")
+
+
+def test_a_template_writes_its_surfaces_and_label_volume(coarse, tmp_path):
+    folder = pathlib.Path(coarse.write_meshes(tmp_path / "meshes", format="ply"))
+    assert (folder / "vertebrae_T7.ply").is_file() and (folder / "rib_right_12.ply").is_file()
+    classes = (folder / "classes.csv").read_text()
+    assert "vertebrae_T7.ply,vertebrae_T7,T7,vertebra" in classes
+    labels = coarse.write_segmentation(tmp_path / "labels.nii.gz")
+    assert set(labels) >= {25, 27, 43, 77, 78, 92, 115, 116} and all(n > 0 for n in labels.values())
+    with pytest.raises(torsomorph.InputError):
+        coarse.write_segmentation(tmp_path / "labels.nii.gz")  # kept without overwrite=True
+    assert coarse.write_segmentation(tmp_path / "labels.nii.gz", overwrite=True) == labels
+    with pytest.raises(torsomorph.InputError):
+        coarse.write_segmentation(tmp_path / "labels.png")
+    with pytest.raises(torsomorph.InputError):
+        coarse.write_meshes(tmp_path / "m2", format="off")
