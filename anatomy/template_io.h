@@ -56,7 +56,9 @@ std::string segmentation_class(const TemplateBone& bone);
 /// classes.csv (file, class, bone, kind) naming what each file holds.
 void write_template_meshes(const TorsoTemplate& tpl, OutputDir& out, const std::string& ext);
 
-/// The label of a TotalSegmentator class in its "total" task's class map (version 2):
+/// The label of a TotalSegmentator class in its "total" task's class map (version 2;
+/// Wasserthal et al. 2023, Radiol Artif Intell 5:e230024; `class_map["total"]` of the
+/// package's totalsegmentator/map_to_binary.py):
 /// vertebrae_L5 27 .. vertebrae_T1 43, rib_left_N 91 + N, rib_right_N 103 + N, sternum 116,
 /// costal_cartilages 117, sacrum 25, hip_left 77, hip_right 78; 0 for another name.
 int segmentation_label(const std::string& segmentation_class);

@@ -360,29 +360,16 @@ PolyData carried_surface(const TorsoTemplate& rest, const TriangleMesh& surface,
 PolyData carried_cartilage(const TorsoTemplate& rest, const Eigen::Matrix3Xd& nodes_mm, const std::vector<Pose>& bone_poses_mm,
                            const std::string& frame) {
   const std::vector<TissueRegion>& regions = rest.tissue.regions;
-  int nv = 0, nt = 0;
-  for (const TissueRegion& r : regions) {
-    nv += r.surface.num_vertices();
-    nt += r.surface.num_triangles();
-  }
-  TriangleMesh all;
-  all.vertices.resize(3, nv);
-  all.triangles.resize(3, nt);
+  std::vector<const TriangleMesh*> parts;
   std::vector<int> id;
   std::vector<std::string> name, names;
-  int v0 = 0, t0 = 0;
   for (size_t r = 0; r < regions.size(); ++r) {
-    const TriangleMesh& m = regions[r].surface;
-    all.vertices.middleCols(v0, m.num_vertices()) = m.vertices;
-    all.triangles.middleCols(t0, m.num_triangles()) = m.triangles.array() + v0;
-    for (int t = 0; t < m.num_triangles(); ++t) {
-      id.push_back(static_cast<int>(r));
-      name.push_back(regions[r].name);
-    }
+    parts.push_back(&regions[r].surface);
+    id.insert(id.end(), static_cast<size_t>(regions[r].surface.num_triangles()), static_cast<int>(r));
+    name.insert(name.end(), static_cast<size_t>(regions[r].surface.num_triangles()), regions[r].name);
     names.push_back(regions[r].name);
-    v0 += m.num_vertices();
-    t0 += m.num_triangles();
   }
+  const TriangleMesh all = merged(parts);  // the parts' triangles in order
   PolyData d = carried_surface(rest, all, nodes_mm, bone_poses_mm, frame);
   name_cartilage_faces(d, id, name, names);
   return d;

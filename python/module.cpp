@@ -65,13 +65,9 @@ PyTemplate builtin_template(const TemplateParameters& parameters, bool soft_tiss
     throw InputError("template", "", e.what());
   }
   t.sources = built_in_sources(*t.tpl, parameters.resolution);
-  const TemplateParameters standard{};
-  if (parameters.age_years != standard.age_years || parameters.stature_mm != standard.stature_mm ||
-      parameters.rib_cage_width_mm != standard.rib_cage_width_mm || parameters.kyphosis_deg != standard.kyphosis_deg ||
-      parameters.lordosis_deg != standard.lordosis_deg || parameters.vertebra_scale != standard.vertebra_scale ||
-      parameters.max_tet_volume_mm3 != standard.max_tet_volume_mm3) {
-    t.sources.template_description += ", anatomy of its parameters";
-  }
+  TemplateParameters standard;
+  standard.resolution = parameters.resolution;
+  if (template_parameters_json(parameters) != template_parameters_json(standard)) t.sources.template_description += ", anatomy of its parameters";
   return t;
 }
 
@@ -90,21 +86,7 @@ py::dict metric_dict(const std::map<std::string, double>& values) {
   return d;
 }
 
-py::list curves_list(const Metrics& metrics) {
-  py::list out;
-  for (const MetricCurve& c : metrics.curves) {
-    py::dict d;
-    d["upper_end"] = c.upper_end;
-    d["lower_end"] = c.lower_end;
-    d["apex"] = c.apex;
-    d["convex_side"] = c.convex_side;
-    d["cobb_deg"] = c.cobb_deg;
-    d["main_thoracic"] = c.main_thoracic;
-    d["thoracolumbar_lumbar"] = c.thoracolumbar_lumbar;
-    out.append(d);
-  }
-  return out;
-}
+py::list curves_list(const Metrics& metrics) { return to_python(curves_json(metrics)); }
 
 std::vector<std::string> bone_names(const std::vector<TemplateBone>& bones) {
   std::vector<std::string> n;
